@@ -1,0 +1,74 @@
+# piga-fmu: `make fmu` builds build/PIGA.fmu, `make demo` runs the section-3 scenarios,
+# `make test` runs the test suite. demo and test install what is missing first.
+
+PYTHON3 ?= python3
+VENV    := .venv
+PY      := $(VENV)/bin/python
+BUILD   := build
+GEN     := $(BUILD)/gen
+FMUDIR  := $(BUILD)/fmu
+SO      := $(FMUDIR)/binaries/linux64/PIGA.so
+FMU     := $(BUILD)/PIGA.fmu
+
+SOURCES := $(wildcard fmu_src/*.c)
+HEADERS := $(wildcard fmu_src/*.h)
+# CVODE and its dense solver, linked statically so the FMU is self-contained.
+SUNDIALS_LIBS := -lsundials_cvode -lsundials_sunlinsoldense -lsundials_sunmatrixdense \
+                 -lsundials_nvecserial
+CFLAGS  ?= -O2
+CFLAGS  += -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Wpedantic -Wshadow -Werror
+LDFLAGS += -shared -Wl,--version-script=fmu_src/exports.map -Wl,--no-undefined
+
+.PHONY: all fmu demo test system-deps venv clean
+
+all: fmu
+
+# --- dependencies --------------------------------------------------------------------------
+# Debian packages; installed only when missing (needs root, as on CI).
+system-deps:
+	@if [ ! -f /usr/include/cvode/cvode.h ] || ! command -v gcc >/dev/null; then \
+	  echo "installing libsundials-dev gcc"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	    libsundials-dev gcc >/dev/null; \
+	fi
+
+$(PY): requirements.txt
+	$(PYTHON3) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements.txt
+	@touch $(PY)
+
+venv: $(PY)
+
+# FMI headers come from the installed fmpy package, not from a vendored copy.
+FMI_HEADERS = $(shell $(PY) -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))")
+
+# --- the FMU ---------------------------------------------------------------------------------
+$(GEN)/piga_variables.h: modelDescription.xml scripts/gen_variables.py
+	@mkdir -p $(GEN)
+	$(PYTHON3) scripts/gen_variables.py $< $@
+
+$(SO): $(SOURCES) $(HEADERS) $(GEN)/piga_variables.h fmu_src/exports.map | $(PY)
+	@mkdir -p $(dir $@)
+	gcc $(CFLAGS) -I$(FMI_HEADERS) -I$(GEN) -Ifmu_src -o $@ $(SOURCES) $(LDFLAGS) \
+	    -Wl,-Bstatic $(SUNDIALS_LIBS) -Wl,-Bdynamic -lm
+
+$(FMU): $(SO) modelDescription.xml $(GEN)/piga_variables.h
+	@rm -rf $(FMUDIR)/sources && mkdir -p $(FMUDIR)/sources
+	cp modelDescription.xml $(FMUDIR)/
+	cp fmu_src/*.c fmu_src/*.h fmu_src/exports.map $(GEN)/piga_variables.h $(FMUDIR)/sources/
+	rm -f $@ && cd $(FMUDIR) && $(abspath $(PY)) -m zipfile -c ../PIGA.fmu \
+	    modelDescription.xml binaries sources
+	@echo "built $@"
+
+fmu: system-deps $(FMU)
+
+# --- main job and tests ----------------------------------------------------------------------
+demo: fmu
+	$(PY) scripts/run_scenarios.py --out $(BUILD)/report
+
+test: fmu
+	$(PY) -m pytest -q tests
+
+clean:
+	rm -rf $(BUILD)

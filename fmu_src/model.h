@@ -1,0 +1,38 @@
+/* PIGA dynamics: the outer (X1) and inner (Y2) gimbal equations of motion on a moving base.
+ * Derivation and sign conventions: docs/dynamics.md. */
+#ifndef PIGA_MODEL_H
+#define PIGA_MODEL_H
+
+#include <stddef.h>
+
+/* Continuous state: gimbal angles and rates, then the servo compensator's two states. */
+enum { X_ALPHA, X_ALPHA_DOT, X_BETA, X_BETA_DOT, X_SERVO_INT, X_SERVO_FILT, PIGA_NX };
+
+typedef struct {
+    double m, l, H;
+    double J_X1, J_Y1, J_Z1, J_X1Y1, J_X1Z1, J_Y1Z1;  /* outer gimbal, frame 1 */
+    double I_X2, I_Y2, I_Z2, J_X2Y2, J_X2Z2, J_Y2Z2;  /* inner gimbal + rotor, frame 2 */
+    double M_X1R, M_Y2R;
+    int servo_on;
+    double servo_kp, servo_ki, servo_kd, servo_tau, c_Y2;
+} PigaParameters;
+
+/* Base motion over one communication step: specific force held constant, angular rate a
+ * first-order hold omega(t) = omega_k + domega_k (t - t_k), all in base-frame components. */
+typedef struct {
+    double a[3];
+    double omega_k[3];
+    double domega[3];
+    double t_k;
+} BaseMotion;
+
+/* Time derivative of the state x at time t. Returns 0, or -1 if the mass matrix is
+ * singular (cannot happen for parameters that pass piga_check_parameters). */
+int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
+                     const double x[PIGA_NX], double xdot[PIGA_NX]);
+
+/* Writes a description of the first physically invalid parameter into msg and returns -1,
+ * or returns 0 (with msg possibly holding a warning, *warned set) when the set is usable. */
+int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, int *warned);
+
+#endif

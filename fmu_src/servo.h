@@ -1,0 +1,15 @@
+/* Servo loop: beta pickoff -> PID compensator with filtered derivative -> torque motor on the
+ * outer axis producing M_D. Design and margins: docs/servo.md. */
+#ifndef PIGA_SERVO_H
+#define PIGA_SERVO_H
+
+#include "model.h"
+
+/* Motor torque M_D for the state x (0 when the servo is off). */
+double servo_torque(const PigaParameters *p, const double x[PIGA_NX]);
+
+/* Derivatives of the compensator states X_SERVO_INT and X_SERVO_FILT (0 when off). */
+void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX],
+                             double xdot[PIGA_NX]);
+
+#endif

@@ -1,0 +1,37 @@
+/* CVODE glue: one BDF integrator with a dense direct linear solver per FMU instance, created
+ * once and re-initialised cheaply where the state or the inputs jump. */
+#ifndef PIGA_SOLVER_H
+#define PIGA_SOLVER_H
+
+#include <stddef.h>
+
+/* Right-hand side: returns 0 on success, > 0 for a recoverable failure (CVODE retries with a
+ * smaller step), < 0 to abort. */
+typedef int (*SolverRhs)(double t, const double *x, double *xdot, void *user);
+/* Receives CVODE's own error messages. */
+typedef void (*SolverMessage)(void *user, const char *function, const char *message);
+
+typedef struct Solver Solver;
+
+/* Returns NULL on allocation failure. nominal[i] scales the absolute tolerance of state i. */
+Solver *solver_create(int n, SolverRhs rhs, SolverMessage message, void *user);
+void solver_free(Solver *s);
+
+/* Tolerances: rtol relative, rtol * nominal[i] absolute. Returns 0 or a CVODE flag. */
+int solver_set_tolerances(Solver *s, double rtol, const double *nominal);
+
+/* Restart the integration from x0 at t0 (after a jump of state or inputs). */
+int solver_reinit(Solver *s, double t0, const double *x0);
+
+/* Integrate to t_out exactly. On return x holds the state at *t_reached, which is t_out
+ * on success (return 0) and the last time reached on failure (return a CVODE flag < 0). */
+int solver_advance(Solver *s, double t_out, double *x, double *t_reached);
+
+/* Human-readable name of a CVODE return flag. */
+const char *solver_flag_name(int flag);
+
+/* Work counters since creation (for benchmarks and tests). */
+typedef struct { long steps, rhs_evals, jac_evals, reinits; } SolverStats;
+void solver_stats(const Solver *s, SolverStats *stats);
+
+#endif

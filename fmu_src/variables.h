@@ -1,0 +1,22 @@
+/* Variable table types; the table itself is generated from modelDescription.xml. */
+#ifndef PIGA_VARIABLE_INFO_H
+#define PIGA_VARIABLE_INFO_H
+
+typedef enum { TYPE_REAL, TYPE_BOOLEAN, TYPE_INTEGER } VariableType;
+typedef enum {
+    CAUS_PARAMETER, CAUS_INPUT, CAUS_OUTPUT, CAUS_LOCAL, CAUS_CALCULATED_PARAMETER,
+    CAUS_INDEPENDENT
+} Causality;
+typedef enum { VAR_CONSTANT, VAR_FIXED, VAR_TUNABLE, VAR_DISCRETE, VAR_CONTINUOUS } Variability;
+
+typedef struct {
+    const char *name;      /* NULL: no variable has this value reference */
+    VariableType type;
+    Causality causality;
+    Variability variability;
+    double start;          /* Booleans: 0.0 or 1.0 */
+} VariableInfo;
+
+#include "piga_variables.h"
+
+#endif

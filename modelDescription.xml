@@ -1,0 +1,224 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- The FMU's interface and the single source of truth for its variables:
+     scripts/gen_variables.py turns this file into the C variable table at build time. -->
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="PIGA"
+  guid="{9b117dfc-aebc-443b-91f7-95d099e223b6}"
+  description="Pendulous integrating gyro accelerometer: nonlinear two-gimbal + rotor dynamics on a moving base, with its servo loop"
+  author="piga-fmu"
+  version="0.1.0"
+  generationTool="piga-fmu (hand-written C)"
+  variableNamingConvention="flat"
+  numberOfEventIndicators="0">
+
+  <CoSimulation
+    modelIdentifier="PIGA"
+    needsExecutionTool="false"
+    canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false"
+    maxOutputDerivativeOrder="0"
+    canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="false"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
+
+  <UnitDefinitions>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/><DisplayUnit name="g" factor="0.10197162129779283"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/><DisplayUnit name="deg/s" factor="57.29577951308232"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/><DisplayUnit name="deg/s2" factor="57.29577951308232"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="kg.m2/s"><BaseUnit kg="1" m="2" s="-1"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
+    <Unit name="N.m/(rad.s)"><BaseUnit kg="1" m="2" s="-3" rad="-1"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+  </UnitDefinitions>
+
+  <TypeDefinitions>
+    <SimpleType name="Acceleration"><Real quantity="Acceleration" unit="m/s2" displayUnit="g"/></SimpleType>
+    <SimpleType name="Velocity"><Real quantity="Velocity" unit="m/s"/></SimpleType>
+    <SimpleType name="Angle"><Real quantity="Angle" unit="rad" displayUnit="deg"/></SimpleType>
+    <SimpleType name="AngularVelocity"><Real quantity="AngularVelocity" unit="rad/s" displayUnit="deg/s"/></SimpleType>
+    <SimpleType name="AngularAcceleration"><Real quantity="AngularAcceleration" unit="rad/s2" displayUnit="deg/s2"/></SimpleType>
+    <SimpleType name="Mass"><Real quantity="Mass" unit="kg" min="0"/></SimpleType>
+    <SimpleType name="Length"><Real quantity="Length" unit="m"/></SimpleType>
+    <SimpleType name="Time"><Real quantity="Time" unit="s"/></SimpleType>
+    <SimpleType name="Inertia"><Real quantity="MomentOfInertia" unit="kg.m2"/></SimpleType>
+    <SimpleType name="AngularMomentum"><Real quantity="AngularMomentum" unit="kg.m2/s"/></SimpleType>
+    <SimpleType name="Torque"><Real quantity="Torque" unit="N.m"/></SimpleType>
+    <SimpleType name="TorquePerAngle"><Real unit="N.m/rad"/></SimpleType>
+    <SimpleType name="TorquePerAngleTime"><Real unit="N.m/(rad.s)"/></SimpleType>
+    <SimpleType name="TorquePerAngularVelocity"><Real unit="N.m.s/rad"/></SimpleType>
+  </TypeDefinitions>
+
+  <LogCategories>
+    <Category name="logStatusError" description="errors: bad calls, bad values, solver failures"/>
+    <Category name="logStatusWarning" description="warnings: questionable but accepted values"/>
+    <Category name="logEvents" description="solver re-initialisations and set FMU states"/>
+    <Category name="logAll" description="every FMI call"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="10" tolerance="1e-08" stepSize="0.001"/>
+
+  <ModelVariables>
+    <ScalarVariable name="a_x0" valueReference="1" causality="input" variability="continuous" description="base specific force along x0 (input axis)">
+      <Real declaredType="Acceleration" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="a_y0" valueReference="2" causality="input" variability="continuous" description="base specific force along y0">
+      <Real declaredType="Acceleration" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="a_z0" valueReference="3" causality="input" variability="continuous" description="base specific force along z0">
+      <Real declaredType="Acceleration" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega_x0" valueReference="4" causality="input" variability="continuous" description="base angular rate about x0 (value at the communication point)">
+      <Real declaredType="AngularVelocity" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega_y0" valueReference="5" causality="input" variability="continuous" description="base angular rate about y0 (value at the communication point)">
+      <Real declaredType="AngularVelocity" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="omega_z0" valueReference="6" causality="input" variability="continuous" description="base angular rate about z0 (value at the communication point)">
+      <Real declaredType="AngularVelocity" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="domega_x0" valueReference="7" causality="input" variability="continuous" description="base angular acceleration about x0, held over the step">
+      <Real declaredType="AngularAcceleration" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="domega_y0" valueReference="8" causality="input" variability="continuous" description="base angular acceleration about y0, held over the step">
+      <Real declaredType="AngularAcceleration" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="domega_z0" valueReference="9" causality="input" variability="continuous" description="base angular acceleration about z0, held over the step">
+      <Real declaredType="AngularAcceleration" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="m" valueReference="10" causality="parameter" variability="fixed" initial="exact" description="pendulous mass on the rotor axis">
+      <Real declaredType="Mass" start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="l" valueReference="11" causality="parameter" variability="fixed" initial="exact" description="distance of the pendulous mass from the inner-gimbal axis, along +Z2">
+      <Real declaredType="Length" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="H" valueReference="12" causality="parameter" variability="fixed" initial="exact" description="rotor angular momentum along +Z2">
+      <Real declaredType="AngularMomentum" start="0.0006"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_X1" valueReference="13" causality="parameter" variability="fixed" initial="exact" description="outer gimbal moment of inertia about X1">
+      <Real declaredType="Inertia" start="1e-08"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_Y1" valueReference="14" causality="parameter" variability="fixed" initial="exact" description="outer gimbal moment of inertia about Y1">
+      <Real declaredType="Inertia" start="1e-08"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_Z1" valueReference="15" causality="parameter" variability="fixed" initial="exact" description="outer gimbal moment of inertia about Z1">
+      <Real declaredType="Inertia" start="1e-08"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_X1Y1" valueReference="16" causality="parameter" variability="fixed" initial="exact" description="outer gimbal product of inertia X1Y1 (+integral x y dm)">
+      <Real declaredType="Inertia" start="1e-08"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_X1Z1" valueReference="17" causality="parameter" variability="fixed" initial="exact" description="outer gimbal product of inertia X1Z1">
+      <Real declaredType="Inertia" start="1e-08"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_Y1Z1" valueReference="18" causality="parameter" variability="fixed" initial="exact" description="outer gimbal product of inertia Y1Z1">
+      <Real declaredType="Inertia" start="1e-08"/>
+    </ScalarVariable>
+    <ScalarVariable name="I_X2" valueReference="19" causality="parameter" variability="fixed" initial="exact" description="inner gimbal + rotor equatorial moment of inertia about X2">
+      <Real declaredType="Inertia" start="9.8e-05"/>
+    </ScalarVariable>
+    <ScalarVariable name="I_Y2" valueReference="20" causality="parameter" variability="fixed" initial="exact" description="inner gimbal + rotor equatorial moment of inertia about Y2 (output axis)">
+      <Real declaredType="Inertia" start="5.7e-05"/>
+    </ScalarVariable>
+    <ScalarVariable name="I_Z2" valueReference="21" causality="parameter" variability="fixed" initial="exact" description="inner gimbal moment of inertia about Z2 (rotor axis, spin excluded)">
+      <Real declaredType="Inertia" start="0.000101"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_X2Y2" valueReference="22" causality="parameter" variability="fixed" initial="exact" description="inner gimbal product of inertia X2Y2">
+      <Real declaredType="Inertia" start="-1.5e-07"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_X2Z2" valueReference="23" causality="parameter" variability="fixed" initial="exact" description="inner gimbal product of inertia X2Z2">
+      <Real declaredType="Inertia" start="2e-09"/>
+    </ScalarVariable>
+    <ScalarVariable name="J_Y2Z2" valueReference="24" causality="parameter" variability="fixed" initial="exact" description="inner gimbal product of inertia Y2Z2">
+      <Real declaredType="Inertia" start="8e-08"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_X1R" valueReference="25" causality="parameter" variability="fixed" initial="exact" description="constant disturbance torque about the outer axis X1">
+      <Real declaredType="Torque" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_Y2R" valueReference="26" causality="parameter" variability="fixed" initial="exact" description="constant disturbance torque about the inner axis Y2">
+      <Real declaredType="Torque" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="servo_kp" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="servo proportional gain: M_D per rad of beta">
+      <Real declaredType="TorquePerAngle" start="30"/>
+    </ScalarVariable>
+    <ScalarVariable name="servo_ki" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="servo integral gain">
+      <Real declaredType="TorquePerAngleTime" start="300"/>
+    </ScalarVariable>
+    <ScalarVariable name="servo_kd" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="servo derivative gain">
+      <Real declaredType="TorquePerAngularVelocity" start="0.6"/>
+    </ScalarVariable>
+    <ScalarVariable name="servo_tau" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="time constant of the servo derivative filter">
+      <Real declaredType="Time" start="0.001"/>
+    </ScalarVariable>
+    <ScalarVariable name="c_Y2" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="viscous damping of the output axis (float), applied only with servo_on">
+      <Real declaredType="TorquePerAngularVelocity" start="0.03"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_start" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="initial outer-gimbal angle">
+      <Real declaredType="Angle" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta_start" valueReference="33" causality="parameter" variability="fixed" initial="exact" description="initial inner-gimbal angle">
+      <Real declaredType="Angle" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_dot_start" valueReference="34" causality="parameter" variability="fixed" initial="exact" description="initial outer-gimbal rate">
+      <Real declaredType="AngularVelocity" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta_dot_start" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="initial inner-gimbal rate">
+      <Real declaredType="AngularVelocity" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="servo_on" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="servo loop closed (false: free gimbals, M_D = 0, no output-axis damping)">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha" valueReference="37" causality="output" variability="continuous" initial="calculated" description="outer-gimbal angle relative to the base (precession angle)">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha_dot" valueReference="38" causality="output" variability="continuous" initial="calculated" description="outer-gimbal rate relative to the base">
+      <Real declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta" valueReference="39" causality="output" variability="continuous" initial="calculated" description="inner-gimbal angle relative to the outer gimbal (pickoff angle)">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
+    <ScalarVariable name="beta_dot" valueReference="40" causality="output" variability="continuous" initial="calculated" description="inner-gimbal rate relative to the outer gimbal">
+      <Real declaredType="AngularVelocity"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_D" valueReference="41" causality="output" variability="continuous" initial="calculated" description="servo motor torque on the outer axis">
+      <Real declaredType="Torque"/>
+    </ScalarVariable>
+    <ScalarVariable name="V_ind" valueReference="42" causality="output" variability="continuous" initial="calculated" description="indicated velocity (H/(m l)) alpha">
+      <Real declaredType="Velocity"/>
+    </ScalarVariable>
+    <ScalarVariable name="a_ind" valueReference="43" causality="output" variability="continuous" initial="calculated" description="indicated acceleration (H/(m l)) alpha_dot">
+      <Real declaredType="Acceleration"/>
+    </ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+    </InitialUnknowns>
+  </ModelStructure>
+
+</fmiModelDescription>

@@ -148,19 +148,19 @@
       <Real declaredType="Torque" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="servo_kp" valueReference="27" causality="parameter" variability="fixed" initial="exact" description="servo proportional gain: M_D per rad of beta">
-      <Real declaredType="TorquePerAngle" start="30"/>
+      <Real declaredType="TorquePerAngle" start="300"/>
     </ScalarVariable>
     <ScalarVariable name="servo_ki" valueReference="28" causality="parameter" variability="fixed" initial="exact" description="servo integral gain">
-      <Real declaredType="TorquePerAngleTime" start="300"/>
+      <Real declaredType="TorquePerAngleTime" start="7500"/>
     </ScalarVariable>
     <ScalarVariable name="servo_kd" valueReference="29" causality="parameter" variability="fixed" initial="exact" description="servo derivative gain">
-      <Real declaredType="TorquePerAngularVelocity" start="0.6"/>
+      <Real declaredType="TorquePerAngularVelocity" start="3.3"/>
     </ScalarVariable>
     <ScalarVariable name="servo_tau" valueReference="30" causality="parameter" variability="fixed" initial="exact" description="time constant of the servo derivative filter">
-      <Real declaredType="Time" start="0.001"/>
+      <Real declaredType="Time" start="0.00015"/>
     </ScalarVariable>
     <ScalarVariable name="c_Y2" valueReference="31" causality="parameter" variability="fixed" initial="exact" description="viscous damping of the output axis (float), applied only with servo_on">
-      <Real declaredType="TorquePerAngularVelocity" start="0.03"/>
+      <Real declaredType="TorquePerAngularVelocity" start="0.06"/>
     </ScalarVariable>
     <ScalarVariable name="alpha_start" valueReference="32" causality="parameter" variability="fixed" initial="exact" description="initial outer-gimbal angle">
       <Real declaredType="Angle" start="0"/>

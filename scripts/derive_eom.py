@@ -44,7 +44,6 @@ from sympy.physics.mechanics import (ReferenceFrame, Point, RigidBody,
                                      KanesMethod, dynamicsymbols, inertia,
                                      inertia_of_point_mass, cross, dot)
 
-T0 = time.time()
 t = sp.symbols('t')
 
 # ----------------------------------------------------------------------------
@@ -54,7 +53,7 @@ t = sp.symbols('t')
     'J_X1 J_Y1 J_Z1 J_X1Y1 J_X1Z1 J_Y1Z1', real=True)
 (I_X2, I_Y2, I_Z2, J_X2Y2, J_X2Z2, J_Y2Z2) = sp.symbols(
     'I_X2 I_Y2 I_Z2 J_X2Y2 J_X2Z2 J_Y2Z2', real=True)
-m, l, H, c, C_r, m1 = sp.symbols('m l H c C_r m_1', real=True)
+m, l, H, c, C_r, m1 = sp.symbols('m l H c_Y2 C_r m_1', real=True)
 M_D, M_X1R, M_Y2R = sp.symbols('M_D M_X1R M_Y2R', real=True)
 PARAMS = [J_X1, J_Y1, J_Z1, J_X1Y1, J_X1Z1, J_Y1Z1, I_X2, I_Y2, I_Z2,
           J_X2Y2, J_X2Z2, J_Y2Z2, m, l, H, c, M_D, M_X1R, M_Y2R]
@@ -319,6 +318,35 @@ I_X1 = J_X1 + I_X2 * cb**2 + I_Z2 * sb**2   # paper eq (4)
 J_Z2_paper = sp.Symbol('J_Z2', real=True)   # as printed in paper eq (2)
 
 
+ERRATA = [
+    r'eq. (2), body-1 term: printed $-(J_{Y1}-J_{Z2})\omega_{Y1}\omega_{Z1}$,'
+    r' derived $-(J_{Y1}-J_{Z1})\omega_{Y1}\omega_{Z1}$ (body-1 Euler term,'
+    r' $J_{Z2}$ does not exist).',
+    r'eq. (2): printed $(J_{X2Y2}\sin\beta-J_{Y2Z2}\cos\beta)'
+    r'[(\dot\beta+\dot\omega_{Y1})^2-\omega_{Z1}^2]$, derived '
+    r'$[(\dot\beta+\omega_{Y1})^2-\omega_{Z1}^2]=\omega_{Y2}^2-\omega_{Z1}^2$'
+    r' (rows $\dot\beta\omega_{Y1}$, $\dot\beta\dot\omega_{Y1}$,'
+    r' $\omega_{Y1}^2$, $\dot\omega_{Y1}^2$).',
+    r'eq. (2): printed $-[(I_{Y2}-I_{Z2})\cos2\beta-J_{X2Z2}\sin2\beta]'
+    r'\omega_{Y1}\omega_{Z1}$, derived $-[I_{Y2}-I_{X2}\sin^2\beta'
+    r'-I_{Z2}\cos^2\beta-J_{X2Z2}\sin2\beta]\omega_{Y1}\omega_{Z1}$ '
+    r'$=-[(I_{Y2}-I_{Z2})\cos^2\beta+(I_{Y2}-I_{X2})\sin^2\beta'
+    r'-J_{X2Z2}\sin2\beta]\omega_{Y1}\omega_{Z1}$ (equal only at '
+    r'$\beta=0$; difference $(2I_{Y2}-I_{X2}-I_{Z2})\sin^2\beta$).',
+    r'eq. (3): printed $-(J_{X2Y2}\cos\beta+J_{Y2Z2}\sin\beta)[\omega_{Y1}'
+    r'\omega_{Z1}+(\dot\alpha+\dot\omega_{X0})]$, derived '
+    r'$[\ldots+(\ddot\alpha+\dot\omega_{x0})]=[\ldots+\dot\omega_{X1}]$ '
+    r'(this term is the symmetric mass-matrix entry $M_{21}=M_{12}$).',
+    r'eq. (3): printed $I_{Y2}\ddot\beta+\ldots+I_{Y2}\dot\omega_{Y2}$ '
+    r'counts $I_{Y2}\ddot\beta$ twice ($\dot\omega_{Y2}=\ddot\beta+'
+    r'\dot\omega_{Y1}$); derived $I_{Y2}\ddot\beta+I_{Y2}\dot\omega_{Y1}$ '
+    r'$=I_{Y2}\dot\omega_{Y2}$.',
+    r'all other terms of (2) and (3) agree when $\dot\omega_{Y1}$, '
+    r'$\dot\omega_{Z1}$ are read as total derivatives of the frame-1 '
+    r'components (including $\pm\dot\alpha\,\omega_{Z1/Y1}$).',
+]
+
+
 def paper_outer():
     """Paper eq (2) transcribed literally, LHS - RHS (RHS = M_X1).
     omegadot_Y1, omegadot_Z1 read as total derivatives (this reading makes
@@ -484,7 +512,6 @@ def compact_mass_rhs():
     Mtex11 = (r'J_{X1}+I_{X2}\cos^2\beta+I_{Z2}\sin^2\beta'
               r'-J_{X2Z2}\sin2\beta \;=\; I_{X1}-J_{X2Z2}\sin2\beta')
     Mtex12 = r'-(J_{X2Y2}\cos\beta+J_{Y2Z2}\sin\beta)'
-    Mh = sp.Matrix([[0, 0], [0, 0]]).tolist()
     Mh = {(0, 0): (M11, Mtex11), (0, 1): (M12, Mtex12),
           (1, 0): (M12, Mtex12), (1, 1): (I_Y2, 'I_{Y2}')}
     return Mh, [(r1, r1_tex), (r2, r2_tex)], K_defs
@@ -495,6 +522,84 @@ def applied_torques():
     MX1 = -M_D + M_X1R + m * l * aY1 * cb
     MY2 = M_Y2R - c * bd - m * l * aX1 * cb + m * l * aZ1 * sb
     return MX1, MY2
+
+
+def numeric_checks(Mm, rhs):
+    """Compare reference_model.eom_matrices with the sympy result at random
+    states/inputs/parameters, and run the paper's Fig. 3 case."""
+    lines = []
+    try:
+        import numpy as np
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import reference_model as rm
+    except ImportError as exc:          # pragma: no cover
+        return ['reference_model not importable: %s' % exc]
+    args = [a, b, ad, bd, wx0, wy0, wz0, dwx0, dwy0, dwz0, ax0, ay0, az0] \
+        + PARAMS
+    fM = sp.lambdify(args, Mm, 'numpy')
+    fr = sp.lambdify(args, rhs, 'numpy')
+    rng = np.random.default_rng(1)
+    pnames = [str(s_) for s_ in PARAMS]
+    worst = 0.0
+    for _ in range(200):
+        x = rng.normal(size=13) * np.r_[3, 3, 5, 5, [2] * 9]
+        pv = rng.normal(size=len(PARAMS)) * 1e-4
+        pv[pnames.index('I_X2')] = 9.8e-5
+        pv[pnames.index('I_Y2')] = 5.7e-5
+        pv[pnames.index('I_Z2')] = 1.01e-4
+        pd = dict(zip(pnames, pv))
+        MD = pd.pop('M_D')
+        Ms = np.array(fM(*x, *pv), float)
+        rs = np.array(fr(*x, *pv), float).ravel()
+        Mn, rn = rm.eom_matrices((x[0], x[1]), (x[2], x[3]), x[10:13],
+                                 x[4:7], x[7:10], pd, M_D=MD, damping=True)
+        scale = max(np.abs(rs).max(), 1e-30)
+        worst = max(worst, np.abs(Mn - Ms).max() / np.abs(Ms).max(),
+                    np.abs(rn - rs).max() / scale)
+    lines.append('- reference_model.eom_matrices vs sympy (200 random '
+                 'states, inputs, parameters): max relative error %.2e'
+                 % worst)
+    assert worst < 1e-12, worst
+    t_, y_, inv = rm._fig3_check()
+    lines.append('- Fig. 3 case (servo off, $\\omega_{x0}=10$ rad/s only, '
+                 'zero initial state, 20 s, DOP853 rtol 1e-10): '
+                 '$\\beta\\in[%.6f, %.6f]$ rad, '
+                 '$\\dot\\alpha\\in[%.4f, %.2e]$ rad/s'
+                 % (y_[2].min(), y_[2].max(), y_[1].min(), y_[1].max()))
+    # alpha_dot at the beta = pi/2 crossings (up- and down-sweep differ by
+    # the product of inertia J_Y2Z2: p_alpha contains -J_Y2Z2 beta_dot)
+    bb = y_[2] - np.pi / 2
+    idx = np.where(np.sign(bb[:-1]) != np.sign(bb[1:]))[0][:2]
+    for j in idx:
+        lines.append('  - at $\\beta=\\pi/2$, t = %.4f s: '
+                     '$\\dot\\beta$ = %+.4f rad/s, $\\dot\\alpha$ = %.4f '
+                     'rad/s' % (t_[j], y_[3][j], y_[1][j]))
+    tops = np.where((y_[3][:-1] > 0) & (y_[3][1:] <= 0))[0]
+    if len(tops) > 1:
+        lines.append('  - period of the beta oscillation: %.4f s'
+                     % np.mean(np.diff(t_[tops])))
+    for k in ('jacobi', 'p_alpha', 'energy'):
+        v = inv[k]
+        lines.append('- Fig. 3 case, %s relative drift over 20 s: %.1e'
+                     % (k, np.abs(v - v[0]).max() / abs(v[0])))
+    # constant specific force in frame 0 + constant disturbance torques:
+    # only the Jacobi integral is conserved
+    for a0v, extra, keys in (((2.0, 9.81, -3.0), dict(M_Y2R=2e-6,
+                                                      M_X1R=1e-6),
+                              ('jacobi',)),
+                             ((9.81, 0.0, 0.0), dict(M_Y2R=2e-6),
+                              ('jacobi', 'p_alpha', 'energy'))):
+        pp = dict(rm.PARAMS_DEFAULT)
+        pp.update(extra)
+        inp = rm.constant_inputs(a0=a0v, w0=(10.0, 0.0, 0.0))
+        tt, yy = rm.simulate(pp, inp, 20.0, t_eval=np.linspace(0, 20, 4001))
+        inv2 = rm.energy_and_momentum(yy, pp, 10.0, a0=a0v)
+        for k in keys:
+            v = inv2[k]
+            lines.append('- a0 = %s, %s: %s relative drift over 20 s: %.1e'
+                         % (a0v, extra, k,
+                            np.abs(v - v[0]).max() / abs(v[0])))
+    return lines
 
 
 # ============================================================================
@@ -531,13 +636,14 @@ def main():
             corrected_inner_eq().subs(M_Y2, MY2)]
     for i in range(2):
         assert is_zero(res1[i] - corr[i]), 'corrected form mismatch ' + names[i]
+    # paper eq (5) = derived M_Y2 without the damping term
+    assert is_zero(paper_MY2() - (MY2 + c * bd)), 'paper eq (5)'
     # ---- differences to the paper ------------------------------------------
     pap = [paper_outer().subs(M_X1, MX1), paper_inner().subs(M_Y2, MY2)]
     diffs = [collect_terms(sp.expand(to_poly_trig(pap[i] - corr[i])
                                      .subs({sb_: sp.sin(b), cb_: sp.cos(b)})),
                            KIN + [J_Z2_paper])
              for i in range(2)]
-    tE = time.time()
 
     P('# PIGA equations of motion (generated by scripts/derive_eom.py)\n')
     P('Do not edit by hand. Three independent derivations (Kane with an '
@@ -622,6 +728,18 @@ def main():
             if co != 0:
                 P('| $%s$ | $%s$ |' % (latex(mon), latex(co)))
         P('')
+    P('Reading of the tables (paper eq. (2)/(3) as printed vs. derived):\n')
+    for line in ERRATA:
+        P('- ' + line)
+    P('- eq. (4) and eq. (5) agree with the derivation (asserted); the '
+      'derived $M_{X1}$ additionally contains the pendulous component '
+      '$m l a_{Y1}\\cos\\beta$, which the paper\'s '
+      '$M_{X1}=-M_D+M_{X1R}$ omits.\n')
+    P('## Numerical cross-checks\n')
+    for line in numeric_checks(Mm, rhs):
+        P(line)
+    P('')
+    tE = time.time()
     P('Timing: Kane %.1f s, Newton-Euler %.1f s, Lagrange %.1f s, '
       'post-processing %.1f s.\n' % (tB - tA, tC - tB, tD - tC, tE - tD))
     text = '\n'.join(out)

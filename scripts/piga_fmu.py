@@ -1,0 +1,116 @@
+"""Drive build/PIGA.fmu through fmpy's low-level FMU2Slave: one place that knows how to
+instantiate, parameterise, step and read the FMU, shared by the scenario scripts and tests."""
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy import calloc, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_FMU = os.path.join(REPO, "build", "PIGA.fmu")
+
+INPUTS = ("a_x0", "a_y0", "a_z0", "omega_x0", "omega_y0", "omega_z0",
+          "domega_x0", "domega_y0", "domega_z0")
+OUTPUTS = ("alpha", "alpha_dot", "beta", "beta_dot", "M_D", "V_ind", "a_ind")
+G = 9.80665
+
+
+class PigaFmu:
+    """The unpacked FMU and its variable table, shared by every instance made from it."""
+
+    def __init__(self, path=DEFAULT_FMU):
+        self.path = path
+        self.description = read_model_description(path)
+        self.unzipdir = extract(path, unzipdir=tempfile.mkdtemp(prefix="piga_fmu_"))
+        self.variables = {v.name: v for v in self.description.modelVariables}
+        self.vr = {name: v.valueReference for name, v in self.variables.items()}
+
+    def close(self):
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+    def start_value(self, name):
+        v = self.variables[name]
+        if v.type == "Boolean":
+            return v.start in ("true", "1", True)
+        return float(v.start)
+
+    def instantiate(self, name="piga", logger=None, logging_on=False):
+        slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzipdir,
+                          modelIdentifier=self.description.coSimulation.modelIdentifier,
+                          instanceName=name)
+        slave.instantiate(loggingOn=logging_on,
+                          callbacks=None if logger is None else make_callbacks(logger))
+        return slave
+
+    def set_values(self, slave, values):
+        reals = {k: v for k, v in values.items() if self.variables[k].type == "Real"}
+        bools = {k: v for k, v in values.items() if self.variables[k].type == "Boolean"}
+        if reals:
+            slave.setReal([self.vr[k] for k in reals], [float(v) for v in reals.values()])
+        if bools:
+            slave.setBoolean([self.vr[k] for k in bools], [bool(v) for v in bools.values()])
+
+
+def make_callbacks(logger):
+    """FMI callbacks whose logger calls logger(status, category, message) with the message
+    formatted by fmpy's C proxy, as a C importer would see it."""
+    def log(env, instance_name, status, category, message):
+        logger(status, category.decode(), message.decode())
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(callbacks)
+    return callbacks
+
+
+@dataclass
+class Result:
+    time: np.ndarray
+    outputs: dict
+
+    def __getitem__(self, name):
+        return self.outputs[name]
+
+
+def simulate(fmu, t_end, step=1e-3, params=None, inputs=None, rtol=1e-8,
+             outputs=OUTPUTS, instance=None):
+    """Run one simulation from t = 0 to t_end with a fixed communication step.
+
+    inputs: a dict of constant input values, or a function t -> dict evaluated at every
+    communication point (for a time-varying base motion it must also give domega_*).
+    Returns a Result with the outputs at every communication point including t = 0.
+    """
+    params = params or {}
+    slave = instance or fmu.instantiate()
+    try:
+        slave.setupExperiment(tolerance=rtol, startTime=0.0)
+        fmu.set_values(slave, params)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        n = int(round(t_end / step))
+        vrs = [fmu.vr[o] for o in outputs]
+        values = np.empty((n + 1, len(outputs)))
+        times = np.arange(n + 1) * step
+        in_names = None
+        for k in range(n + 1):
+            u = inputs(times[k]) if callable(inputs) else (inputs or {})
+            if u:
+                if in_names is None:
+                    in_names = list(u)
+                    in_vrs = [fmu.vr[name] for name in in_names]
+                slave.setReal(in_vrs, [float(u[name]) for name in in_names])
+            values[k] = slave.getReal(vrs)
+            if k < n:
+                slave.doStep(currentCommunicationPoint=times[k], communicationStepSize=step)
+        slave.terminate()
+    finally:
+        if instance is None:
+            slave.freeInstance()
+    return Result(times, {o: values[:, i] for i, o in enumerate(outputs)})

@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Linear analysis of the PIGA servo loop (docs/servo.md): the loop transfer function of the
+gimbals linearised about beta = 0 with the compensator of fmu_src/servo.c, its crossover, gain
+and phase margins and closed-loop poles, computed for the parameters in modelDescription.xml
+(or overrides given as name=value arguments).
+
+Linearised plant (no base motion, beta small, outer inertia J_a = J_X1 + I_X2):
+    J_a s^2 alpha + H s beta          = -M_D         (outer axis X1)
+    (I_Y2 s^2 + c s) beta - H s alpha = 0            (inner axis Y2)
+so  G(s) = beta / (-M_D) = H / (s (J_a I_Y2 s^2 + J_a c s + H^2)),
+and the compensator M_D = K(s) beta with K(s) = kp + ki/s + kd s/(tau s + 1).
+Loop transfer L = K G; closed loop stable iff all roots of num(K) num(G) + den(K) den(G) have
+negative real parts.
+"""
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def default_parameters():
+    root = ET.parse(REPO / "modelDescription.xml").getroot()
+    values = {}
+    for sv in root.iter("ScalarVariable"):
+        real = sv.find("Real")
+        if sv.get("causality") == "parameter" and real is not None:
+            values[sv.get("name")] = float(real.get("start"))
+    return values
+
+
+def loop_polynomials(p):
+    """Numerator and denominator coefficients (highest power first) of G and K."""
+    J_a = p["J_X1"] + p["I_X2"]
+    H, I, c = p["H"], p["I_Y2"], p["c_Y2"]
+    G_num = np.array([H])
+    G_den = np.array([J_a * I, J_a * c, H ** 2, 0.0])
+    kp, ki, kd, tau = p["servo_kp"], p["servo_ki"], p["servo_kd"], p["servo_tau"]
+    # K = (kp s (tau s + 1) + ki (tau s + 1) + kd s^2) / (s (tau s + 1))
+    K_num = np.array([kp * tau + kd, kp + ki * tau, ki])
+    K_den = np.array([tau, 1.0, 0.0])
+    return G_num, G_den, K_num, K_den
+
+
+def frequency_response(num, den, w):
+    s = 1j * w
+    return np.polyval(num, s) / np.polyval(den, s)
+
+
+def analyse(p):
+    G_num, G_den, K_num, K_den = loop_polynomials(p)
+    w = np.logspace(-3, 5, 200001)
+    G = frequency_response(G_num, G_den, w)
+    K = frequency_response(K_num, K_den, w)
+    L = G * K
+    mag, phase = np.abs(L), np.unwrap(np.angle(L))
+    # crossover: last frequency where |L| falls through 1
+    cross = np.where((mag[:-1] >= 1.0) & (mag[1:] < 1.0))[0]
+    i_c = cross[-1]
+    wc = np.interp(0.0, -np.log(mag[i_c:i_c + 2]), w[i_c:i_c + 2])
+    phase_c = np.degrees(np.interp(wc, w[i_c:i_c + 2], phase[i_c:i_c + 2]))
+    pm = 180.0 + (phase_c + 180.0) % 360.0 - 180.0
+    # gain margin: at phase crossings of -180 deg (mod 360) above crossover
+    ph = np.degrees(phase)
+    k180 = np.where(np.diff(np.floor((ph + 180.0) / 360.0)) != 0)[0]
+    above = [k for k in k180 if w[k] > wc]
+    gm_db = -20 * np.log10(mag[above[0]]) if above else np.inf
+    w_gm = w[above[0]] if above else np.inf
+    char = np.polyadd(np.polymul(K_num, G_num), np.polymul(K_den, G_den))
+    poles = np.roots(char)
+    J_a = p["J_X1"] + p["I_X2"]
+    return dict(
+        nutation=p["H"] / np.sqrt(J_a * p["I_Y2"]),
+        crossover=wc, phase_margin=pm, gain_margin_db=gm_db, gain_margin_freq=w_gm,
+        poles=poles, stable=bool(np.all(poles.real < 0)),
+        K_at=lambda om: abs(frequency_response(K_num, K_den, np.array([om]))[0]),
+    )
+
+
+def main(argv):
+    p = default_parameters()
+    for arg in argv:
+        name, value = arg.split("=")
+        p[name] = float(value)
+    r = analyse(p)
+    print(f"nutation frequency H/sqrt(J_a I_Y2)  {r['nutation']:.3f} rad/s")
+    print(f"crossover frequency                 {r['crossover']:.1f} rad/s")
+    print(f"phase margin                        {r['phase_margin']:.1f} deg")
+    print(f"gain margin                         {r['gain_margin_db']:.1f} dB "
+          f"at {r['gain_margin_freq']:.0f} rad/s")
+    for om in (3.27, 6.73, 13.27, 26.5):
+        print(f"|K(j{om:g})|                        {r['K_at'](om):.1f} N m/rad")
+    print("closed-loop poles:", ", ".join(f"{z:.4g}" for z in sorted(r["poles"], key=abs)))
+    print("closed loop stable:", r["stable"])
+    return 0 if r["stable"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,6 +1,7 @@
 """Drive build/PIGA.fmu through fmpy's low-level FMU2Slave: one place that knows how to
 instantiate, parameterise, step and read the FMU, shared by the scenario scripts and tests."""
 import os
+from ctypes import byref
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -41,11 +42,13 @@ class PigaFmu:
         return float(v.start)
 
     def instantiate(self, name="piga", logger=None, logging_on=False):
+        """A new instance; logger(status, category, message) receives the FMU's messages
+        (default: print each distinct message once per process)."""
         slave = FMU2Slave(guid=self.description.guid, unzipDirectory=self.unzipdir,
                           modelIdentifier=self.description.coSimulation.modelIdentifier,
                           instanceName=name)
-        slave.instantiate(loggingOn=logging_on,
-                          callbacks=None if logger is None else make_callbacks(logger))
+        slave.callbacks_keepalive = make_callbacks(logger or print_once)
+        slave.instantiate(loggingOn=logging_on, callbacks=slave.callbacks_keepalive)
         return slave
 
     def set_values(self, slave, values):
@@ -57,6 +60,16 @@ class PigaFmu:
             slave.setBoolean([self.vr[k] for k in bools], [bool(v) for v in bools.values()])
 
 
+_printed = set()
+STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+
+def print_once(status, category, message):
+    if (status, message) not in _printed:
+        _printed.add((status, message))
+        print(f"[{STATUS[status]}] {message}")
+
+
 def make_callbacks(logger):
     """FMI callbacks whose logger calls logger(status, category, message) with the message
     formatted by fmpy's C proxy, as a C importer would see it."""
@@ -66,7 +79,7 @@ def make_callbacks(logger):
     callbacks.logger = fmi2CallbackLoggerTYPE(log)
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(callbacks)
+    addLoggerProxy(byref(callbacks))
     return callbacks
 
 

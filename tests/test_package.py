@@ -1,0 +1,73 @@
+"""The FMU archive: standard validation, self-contained binary, interface consistency."""
+import os
+import re
+import subprocess
+import xml.etree.ElementTree as ET
+
+import numpy as np
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+from piga_fmu import DEFAULT_FMU, REPO
+
+SO = os.path.join(REPO, "build", "fmu", "binaries", "linux64", "PIGA.so")
+HEADER = os.path.join(REPO, "build", "gen", "piga_variables.h")
+
+FMI2_CS_FUNCTIONS = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate
+fmi2FreeInstance fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode
+fmi2Terminate fmi2Reset fmi2GetReal fmi2GetInteger fmi2GetBoolean fmi2GetString fmi2SetReal
+fmi2SetInteger fmi2SetBoolean fmi2SetString fmi2GetFMUstate fmi2SetFMUstate fmi2FreeFMUstate
+fmi2SerializedFMUstateSize fmi2SerializeFMUstate fmi2DeSerializeFMUstate
+fmi2GetDirectionalDerivative fmi2SetRealInputDerivatives fmi2GetRealOutputDerivatives
+fmi2DoStep fmi2CancelStep fmi2GetStatus fmi2GetRealStatus fmi2GetIntegerStatus
+fmi2GetBooleanStatus fmi2GetStringStatus""".split()
+
+
+def test_validate_fmu_finds_no_problem():
+    assert validate_fmu(DEFAULT_FMU) == []
+
+
+def test_simulate_fmu_runs_with_defaults():
+    result = simulate_fmu(DEFAULT_FMU, stop_time=1.0, output_interval=1e-2,
+                          start_values={"a_x0": 9.81})
+    assert result["time"][-1] == 1.0
+    assert np.all(np.isfinite(result["alpha_dot"]))
+    assert abs(result["alpha_dot"][-1] - 0.02 * 0.01 * 9.81 / 6e-4) < 1e-3
+
+
+def test_only_fmi2_symbols_exported_and_all_present():
+    out = subprocess.run(["nm", "-D", "--defined-only", SO], capture_output=True, text=True,
+                         check=True).stdout
+    names = {line.split()[-1] for line in out.splitlines() if line.strip()}
+    assert names == set(FMI2_CS_FUNCTIONS)
+
+
+def test_binary_depends_on_libc_and_libm_only():
+    out = subprocess.run(["ldd", SO], capture_output=True, text=True, check=True).stdout
+    libs = {line.split()[0] for line in out.splitlines() if line.strip()}
+    allowed = {"linux-vdso.so.1", "libc.so.6", "libm.so.6", "/lib64/ld-linux-x86-64.so.2"}
+    assert libs <= allowed, libs - allowed
+
+
+def test_value_references_in_c_agree_with_xml():
+    root = ET.parse(os.path.join(REPO, "modelDescription.xml")).getroot()
+    xml_vrs = {sv.get("name"): int(sv.get("valueReference"))
+               for sv in root.iter("ScalarVariable")}
+    header = open(HEADER).read()
+    c_vrs = {m.group(1): int(m.group(2))
+             for m in re.finditer(r"VR_(\w+) = (\d+),", header)}
+    assert c_vrs == xml_vrs
+    assert f'"{root.get("guid")}"' in header
+
+
+def test_every_variable_has_units_and_display_units_where_angular():
+    root = ET.parse(os.path.join(REPO, "modelDescription.xml")).getroot()
+    types = {st.get("name"): st.find("Real") for st in root.iter("SimpleType")}
+    for sv in root.iter("ScalarVariable"):
+        real = sv.find("Real")
+        if real is None:
+            continue
+        declared = types[real.get("declaredType")]
+        assert declared.get("unit"), sv.get("name")
+        if declared.get("unit") in ("rad", "rad/s", "rad/s2", "m/s2"):
+            assert declared.get("displayUnit") in ("deg", "deg/s", "deg/s2", "g")

@@ -146,6 +146,7 @@ static void set_start_values(Instance *inst)
     inst->rtol = DEFAULT_RELATIVE_TOLERANCE;
     inst->solver_restart = 1;
     memset(&inst->motion, 0, sizeof inst->motion);
+    inst->motion_started = 0;
     instance_load_parameters(inst);
     instance_start_state(inst);
 }
@@ -328,6 +329,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
         return fmi2Error;
     }
     inst->solver_restart = 1;
+    inst->motion_started = 0;  /* the base rate at the start is the initial condition */
     instance_update_outputs(inst);
     inst->state = ST_STEP_COMPLETE;
     return warned ? fmi2Warning : fmi2OK;
@@ -556,21 +558,37 @@ fmi2Status fmi2CancelStep(fmi2Component c)
 
 /* --- the communication step ------------------------------------------------------------ */
 
-/* Inputs of the step starting at t: the base rate restarts from the omega_* inputs at t, so
- * a non-zero domega_* in the previous step also means a jump for the solver. */
-static void load_motion(Instance *inst, double t)
+/* Inputs of the step starting at t. The base rate of a step starts from the omega_* inputs;
+ * where that differs from the rate the previous step ended with, the base has made a rate
+ * jump, i.e. an angular-acceleration impulse, and the gimbal rates jump with it. With this,
+ * the first-order hold of a sampled rate stays consistent with its derivative over many
+ * steps, not only within one. Returns 0, or -1 if the jump cannot be computed. */
+static int load_motion(Instance *inst, double t)
 {
     const double *r = inst->real;
     BaseMotion *u = &inst->motion;
-    for (int i = 0; i < 3; i++)
-        if (u->domega[i] != 0.0)
+    const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
+    if (inst->motion_started) {
+        double jump[3];
+        int jumped = 0;
+        for (int i = 0; i < 3; i++) {
+            jump[i] = omega_new[i] - (u->omega_k[i] + u->domega[i] * (t - u->t_k));
+            jumped |= jump[i] != 0.0;
+        }
+        if (jumped) {
+            if (piga_rate_jump(&inst->params, inst->x, jump) != 0)
+                return -1;
             inst->solver_restart = 1;
+        }
+    }
     u->a[0] = r[VR_a_x0]; u->a[1] = r[VR_a_y0]; u->a[2] = r[VR_a_z0];
-    u->omega_k[0] = r[VR_omega_x0]; u->omega_k[1] = r[VR_omega_y0];
-    u->omega_k[2] = r[VR_omega_z0];
+    for (int i = 0; i < 3; i++)
+        u->omega_k[i] = omega_new[i];
     u->domega[0] = r[VR_domega_x0]; u->domega[1] = r[VR_domega_y0];
     u->domega[2] = r[VR_domega_z0];
     u->t_k = t;
+    inst->motion_started = 1;
+    return 0;
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
@@ -598,7 +616,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                   inst->stop_time);
         return fmi2Error;
     }
-    load_motion(inst, inst->time);
+    if (load_motion(inst, inst->time) != 0) {
+        log_error(inst, "fmi2DoStep: singular mass matrix at t = %.17g", inst->time);
+        inst->state = ST_ERROR;
+        return fmi2Error;
+    }
     if (inst->solver_restart) {
         int flag = solver_reinit(inst->solver, inst->time, inst->x);
         if (flag != 0) {

@@ -21,7 +21,7 @@ typedef struct {
 
 typedef struct {
     SnapshotHeader header;
-    int32_t state, stop_time_defined, solver_restart, pad;
+    int32_t state, stop_time_defined, solver_restart, motion_started;
     double time, start_time, stop_time, last_successful_time, rtol;
     double x[PIGA_NX];
     BaseMotion motion;
@@ -67,6 +67,7 @@ static void capture(Instance *inst, Snapshot *s)
     s->state = (int32_t)inst->state;
     s->stop_time_defined = inst->stop_time_defined;
     s->solver_restart = 1;
+    s->motion_started = inst->motion_started;
     s->time = inst->time;
     s->start_time = inst->start_time;
     s->stop_time = inst->stop_time;
@@ -112,6 +113,7 @@ static void restore(Instance *inst, const Snapshot *s)
     inst->state = (InstanceState)s->state;
     inst->stop_time_defined = s->stop_time_defined;
     inst->solver_restart = 1;
+    inst->motion_started = s->motion_started != 0;
     inst->time = s->time;
     inst->start_time = s->start_time;
     inst->stop_time = s->stop_time;

@@ -49,6 +49,7 @@ typedef struct {
     PigaParameters params;    /* fixed after initialization */
     double x[PIGA_NX];        /* model state at `time` */
     BaseMotion motion;        /* inputs of the current communication step */
+    int motion_started;       /* motion holds the previous step's inputs */
     int solver_restart;       /* state or inputs jumped since the last step */
     Solver *solver;
 } Instance;

@@ -61,22 +61,23 @@ static void outer_to_inner(double cb, double sb, const Vec3 v1, Vec3 v2)
     v2[2] = v1[0] * sb + v1[2] * cb;
 }
 
-int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
-                     const double x[PIGA_NX], double xdot[PIGA_NX])
+/* Gimbal accelerations (alpha_ddot, beta_ddot) for the gimbal angles and rates, the base
+ * rate omega0, its derivative domega0 and specific force a (base-frame components), and the
+ * applied axis torques other than the pendulous one. Returns 0, or -1 for a singular mass
+ * matrix. */
+static int gimbal_accelerations(const PigaParameters *p, double alpha, double alpha_dot,
+                                double beta, double beta_dot, const Vec3 omega0,
+                                const Vec3 domega0, const Vec3 a, double applied_alpha,
+                                double applied_beta, double acc[2])
 {
-    const double alpha_dot = x[X_ALPHA_DOT], beta_dot = x[X_BETA_DOT];
-    const double ca = cos(x[X_ALPHA]), sa = sin(x[X_ALPHA]);
-    const double cb = cos(x[X_BETA]), sb = sin(x[X_BETA]);
-    const double dt = t - u->t_k;
-
-    Vec3 omega0, omega1_base, domega1_base, w1, w2, f1, f2;
-    for (int i = 0; i < 3; i++)
-        omega0[i] = u->omega_k[i] + u->domega[i] * dt;
+    const double ca = cos(alpha), sa = sin(alpha);
+    const double cb = cos(beta), sb = sin(beta);
+    Vec3 omega1_base, domega1_base, w1, w2, f1, f2;
 
     /* Outer gimbal: w1 = base rate in frame 1 + alpha_dot e_x1. Its derivative splits into the
      * part known now (dw1_0) and alpha_ddot e_x1, which goes to the mass matrix. */
     base_to_outer(ca, sa, omega0, omega1_base);
-    base_to_outer(ca, sa, u->domega, domega1_base);
+    base_to_outer(ca, sa, domega0, domega1_base);
     w1[0] = omega1_base[0] + alpha_dot;
     w1[1] = omega1_base[1];
     w1[2] = omega1_base[2];
@@ -113,15 +114,12 @@ int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
     for (int i = 0; i < 3; i++) dh2_0[i] += gyro[i];
 
     /* Pendulous torque -m l e_z2 x f2 = m l (f2y, -f2x, 0) of the specific force. */
-    base_to_outer(ca, sa, u->a, f1);
+    base_to_outer(ca, sa, a, f1);
     outer_to_inner(cb, sb, f1, f2);
     const double ml = p->m * p->l;
     const Vec3 tau_p = {ml * f2[1], -ml * f2[0], 0.0};
-
-    const double M_D = servo_torque(p, x);
-    const double damping = p->servo_on ? p->c_Y2 * beta_dot : 0.0;
-    const double Q_alpha = -M_D + p->M_X1R + dot(e_x1, tau_p);
-    const double Q_beta = tau_p[1] + p->M_Y2R - damping;
+    const double Q_alpha = applied_alpha + dot(e_x1, tau_p);
+    const double Q_beta = applied_beta + tau_p[1];
 
     /* Mass matrix [[J_X1 + e_x1.I2.e_x1, e_x1.I2.e_y2], [sym, I_Y2]]. */
     mat_vec(&I2, e_x1, tmp);
@@ -133,12 +131,43 @@ int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
     const double det = M11 * M22 - M12 * M12;
     if (!(det > 0.0))
         return -1;
+    acc[0] = (r1 * M22 - M12 * r2) / det;
+    acc[1] = (M11 * r2 - M12 * r1) / det;
+    return 0;
+}
 
-    xdot[X_ALPHA] = alpha_dot;
-    xdot[X_ALPHA_DOT] = (r1 * M22 - M12 * r2) / det;
-    xdot[X_BETA] = beta_dot;
-    xdot[X_BETA_DOT] = (M11 * r2 - M12 * r1) / det;
+int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
+                     const double x[PIGA_NX], double xdot[PIGA_NX])
+{
+    Vec3 omega0;
+    for (int i = 0; i < 3; i++)
+        omega0[i] = u->omega_k[i] + u->domega[i] * (t - u->t_k);
+    const double damping = p->servo_on ? p->c_Y2 * x[X_BETA_DOT] : 0.0;
+    double acc[2];
+    if (gimbal_accelerations(p, x[X_ALPHA], x[X_ALPHA_DOT], x[X_BETA], x[X_BETA_DOT], omega0,
+                             u->domega, u->a, -servo_torque(p, x) + p->M_X1R,
+                             p->M_Y2R - damping, acc) != 0)
+        return -1;
+    xdot[X_ALPHA] = x[X_ALPHA_DOT];
+    xdot[X_ALPHA_DOT] = acc[0];
+    xdot[X_BETA] = x[X_BETA_DOT];
+    xdot[X_BETA_DOT] = acc[1];
     servo_state_derivatives(p, x, xdot);
+    return 0;
+}
+
+/* M dq_dot + B domega = 0 across an impulse: with zero rates, zero specific force and no
+ * applied torque, the acceleration response to an angular acceleration domega is exactly
+ * -M^-1 B domega, so the same code gives the velocity jump for a rate jump domega. */
+int piga_rate_jump(const PigaParameters *p, double x[PIGA_NX], const double d_omega[3])
+{
+    static const Vec3 zero = {0.0, 0.0, 0.0};
+    double jump[2];
+    if (gimbal_accelerations(p, x[X_ALPHA], 0.0, x[X_BETA], 0.0, zero, d_omega, zero, 0.0,
+                             0.0, jump) != 0)
+        return -1;
+    x[X_ALPHA_DOT] += jump[0];
+    x[X_BETA_DOT] += jump[1];
     return 0;
 }
 

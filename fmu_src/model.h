@@ -31,6 +31,11 @@ typedef struct {
 int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
                      const double x[PIGA_NX], double xdot[PIGA_NX]);
 
+/* A jump d_omega of the base rate (base-frame components) is an angular-acceleration impulse:
+ * the gimbal rates in x jump by -M^-1 B d_omega, as momentum balance across it demands.
+ * Returns 0, or -1 for a singular mass matrix. */
+int piga_rate_jump(const PigaParameters *p, double x[PIGA_NX], const double d_omega[3]);
+
 /* Writes a description of the first physically invalid parameter into msg and returns -1,
  * or returns 0 (with msg possibly holding a warning, *warned set) when the set is usable. */
 int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, int *warned);

@@ -1,7 +1,6 @@
 """Drive build/PIGA.fmu through fmpy's low-level FMU2Slave: one place that knows how to
 instantiate, parameterise, step and read the FMU, shared by the scenario scripts and tests."""
 import os
-from ctypes import byref
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -11,7 +10,6 @@ from fmpy import extract, read_model_description
 from fmpy import calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-from fmpy.logging import addLoggerProxy
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_FMU = os.path.join(REPO, "build", "PIGA.fmu")
@@ -71,15 +69,17 @@ def print_once(status, category, message):
 
 
 def make_callbacks(logger):
-    """FMI callbacks whose logger calls logger(status, category, message) with the message
-    formatted by fmpy's C proxy, as a C importer would see it."""
+    """FMI callbacks whose logger calls logger(status, category, message).
+
+    The FMU passes pre-formatted messages with every '%' doubled and no arguments, so
+    printf-formatting them is just undoing the doubling. (fmpy's addLoggerProxy is not used:
+    it keeps one process-wide Python logger and would redirect fmpy's own callbacks.)"""
     def log(env, instance_name, status, category, message):
-        logger(status, category.decode(), message.decode())
+        logger(status, category.decode(), message.decode().replace("%%", "%"))
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = fmi2CallbackLoggerTYPE(log)
     callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(callbacks))
     return callbacks
 
 

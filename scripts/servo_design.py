@@ -68,12 +68,18 @@ def analyse(p):
     above = [k for k in k180 if w[k] > wc]
     gm_db = -20 * np.log10(mag[above[0]]) if above else np.inf
     w_gm = w[above[0]] if above else np.inf
+    # the loop is conditionally stable (type 2 with a phase dip below -180 deg at low
+    # frequency): the gain may also fall by this much before it goes unstable
+    below = [k for k in k180 if w[k] < wc and mag[k] > 1.0]
+    lower_gm_db = 20 * np.log10(mag[below[-1]]) if below else np.inf
+    w_lower = w[below[-1]] if below else 0.0
     char = np.polyadd(np.polymul(K_num, G_num), np.polymul(K_den, G_den))
     poles = np.roots(char)
     J_a = p["J_X1"] + p["I_X2"]
     return dict(
         nutation=p["H"] / np.sqrt(J_a * p["I_Y2"]),
         crossover=wc, phase_margin=pm, gain_margin_db=gm_db, gain_margin_freq=w_gm,
+        lower_gain_margin_db=lower_gm_db, lower_gain_margin_freq=w_lower,
         poles=poles, stable=bool(np.all(poles.real < 0)),
         K_at=lambda om: abs(frequency_response(K_num, K_den, np.array([om]))[0]),
     )
@@ -90,6 +96,8 @@ def main(argv):
     print(f"phase margin                        {r['phase_margin']:.1f} deg")
     print(f"gain margin                         {r['gain_margin_db']:.1f} dB "
           f"at {r['gain_margin_freq']:.0f} rad/s")
+    print(f"lower gain margin (gain reduction)  {r['lower_gain_margin_db']:.1f} dB "
+          f"at {r['lower_gain_margin_freq']:.2f} rad/s")
     for om in (3.27, 6.73, 13.27, 26.5):
         print(f"|K(j{om:g})|                        {r['K_at'](om):.1f} N m/rad")
     print("closed-loop poles:", ", ".join(f"{z:.4g}" for z in sorted(r["poles"], key=abs)))

@@ -14,6 +14,7 @@ import json
 import os
 import re
 import sys
+import textwrap
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Optional
@@ -190,18 +191,19 @@ def window(run, name, t_start):
     return signal(run, name)[run.result.time >= t_start - 1e-12]
 
 
-def dominant_frequency(x, dt):
-    """Frequency [Hz] of the largest non-DC peak of the Hann-windowed spectrum of x, refined
-    by parabolic interpolation between bins."""
+def dominant_frequency(x, dt, pad=16):
+    """Frequency [Hz] of the largest non-DC peak of the Hann-windowed spectrum of x,
+    zero-padded pad-fold and refined by parabolic interpolation between bins."""
     x = (x - x.mean()) * np.hanning(len(x))
-    spec = np.abs(np.fft.rfft(x))
+    n = pad * len(x)
+    spec = np.abs(np.fft.rfft(x, n))
     k = 1 + int(np.argmax(spec[1:]))
     shift = 0.0
     if 1 < k < len(spec) - 1:
         a, b, c = spec[k - 1], spec[k], spec[k + 1]
         denom = a - 2 * b + c
         shift = 0.5 * (a - c) / denom if denom else 0.0
-    return (k + shift) / (len(x) * dt)
+    return (k + shift) / (n * dt)
 
 
 # --- per-curve metrics (extend METRICS to add columns) --------------------------------------
@@ -215,19 +217,54 @@ class Metric:
     func: Callable[[CurveRun], Optional[float]]
 
 
+def analysis(run, name="alpha_dot"):
+    """A signal over the analysis window (t >= analysis_start)."""
+    return window(run, name, run.fig["analysis_start"])
+
+
 def mean_alpha_dot(run):
-    return float(window(run, "alpha_dot", run.fig["analysis_start"]).mean())
+    return float(analysis(run).mean())
+
+
+def whole_period_mean(x, period):
+    """Mean of x over a whole number of its periods (period in samples): between its last
+    upward crossing of its plain mean and the upward crossing closest to a whole number of
+    periods earlier. Crossing the mean level makes the window ends nearly bias-free."""
+    level = x.mean()
+    up = np.flatnonzero((x[:-1] < level) & (x[1:] >= level)) + 1
+    if len(up) < 2 or up[-1] - up[0] < 0.5 * period:
+        return float(level)
+    end = up[-1]
+    n = max(1, int((end - up[0]) / period + 0.25))
+    start = up[np.argmin(np.abs(up - (end - n * period)))]
+    return float(x[start:end].mean())
+
+
+def mean_alpha_dot_periods(run):
+    """Mean of alpha_dot over a whole number of periods of its dominant frequency: free of
+    the bias of a plain mean over a fractional period."""
+    x, freq = analysis(run), frequency_alpha_dot(run)
+    if freq is None:
+        return float(x.mean())
+    return whole_period_mean(x, 1.0 / (freq * run.fig["step"]))
 
 
 def amplitude_alpha_dot(run):
-    return float(np.ptp(window(run, "alpha_dot", run.fig["analysis_start"])) / 2)
+    return float(np.ptp(analysis(run)) / 2)
+
+
+def min_alpha_dot(run):
+    return float(analysis(run).min())
+
+
+def max_alpha_dot(run):
+    return float(analysis(run).max())
 
 
 def frequency_alpha_dot(run):
     if amplitude_alpha_dot(run) < FREQ_MIN_AMPLITUDE:
         return None
-    return dominant_frequency(window(run, "alpha_dot", run.fig["analysis_start"]),
-                              run.fig["step"])
+    return dominant_frequency(analysis(run), run.fig["step"])
 
 
 def max_abs_beta(run):
@@ -247,17 +284,29 @@ def ideal_alpha_dot(run):
 
 def error_vs_ideal(run):
     ideal = ideal_alpha_dot(run)
-    return None if ideal is None else mean_alpha_dot(run) - ideal
+    return None if ideal is None else mean_alpha_dot_periods(run) - ideal
 
 
 METRICS = [
-    Metric("mean_alpha_dot", "mean alpha_dot [rad/s]", "{:.5f}", mean_alpha_dot),
-    Metric("amp_alpha_dot", "alpha_dot amp [rad/s]", "{:.3e}", amplitude_alpha_dot),
-    Metric("freq_alpha_dot", "alpha_dot freq [Hz]", "{:.3f}", frequency_alpha_dot),
-    Metric("max_abs_beta", "max abs beta [rad]", "{:.3e}", max_abs_beta),
-    Metric("ideal_alpha_dot", "ideal (ml/H)a_x0-w_x0", "{:.5f}", ideal_alpha_dot),
-    Metric("error_vs_ideal", "mean - ideal [rad/s]", "{:+.2e}", error_vs_ideal),
+    Metric("mean_alpha_dot", "mean", "{:.5f}", mean_alpha_dot),
+    Metric("mean_alpha_dot_periods", "mean(periods)", "{:.5f}", mean_alpha_dot_periods),
+    Metric("amp_alpha_dot", "amp", "{:.3e}", amplitude_alpha_dot),
+    Metric("freq_alpha_dot", "freq[Hz]", "{:.3f}", frequency_alpha_dot),
+    Metric("min_alpha_dot", "min", "{:.4f}", min_alpha_dot),
+    Metric("max_alpha_dot", "max", "{:.4f}", max_alpha_dot),
+    Metric("max_abs_beta", "max abs(beta)", "{:.2e}", max_abs_beta),
+    Metric("ideal_alpha_dot", "ideal", "{:.5f}", ideal_alpha_dot),
+    Metric("error_vs_ideal", "mean(periods)-ideal", "{:+.2e}", error_vs_ideal),
 ]
+METRIC_NOTES = (
+    "Columns (alpha_dot in rad/s, over t >= analysis_start = 1 s): mean; mean(periods) = mean "
+    "over a whole number of periods of the dominant frequency, between upward crossings of "
+    "the mean level (a plain mean over a "
+    "fractional period is biased by up to amp/(2 pi f T); exact for periodic alpha_dot, only "
+    "approximate for quasi-periodic ones such as extra_sine); amp = half peak-to-peak; freq = "
+    "largest non-DC peak of the Hann-windowed, zero-padded FFT (n/a when amp < "
+    f"{FREQ_MIN_AMPLITUDE:g} rad/s); min, max; max abs(beta) [rad] for t >= 0.1 s; ideal = "
+    "(m l/H) a_x0 - omega_x0 (n/a with the servo off); mean(periods) - ideal.")
 
 
 def compute_metrics(run, metrics=METRICS):
@@ -316,7 +365,7 @@ def plot_figure(fig, runs, path):
             else:
                 axes[row, col].set_visible(False)
     axes[0, 0].legend(fontsize=7, ncol=min(len(runs), 4), loc="best")
-    f.suptitle(f"{fig['id']}: {fig['title']}", fontsize=10)
+    f.suptitle(textwrap.fill(f"{fig['id']}: {fig['title']}", 75 * ncols), fontsize=10)
     f.tight_layout()
     f.savefig(path, dpi=110)
     plt.close(f)
@@ -358,11 +407,7 @@ def write_index(figures, runs, log, out, command, runtime):
         f"{QUICK_DURATION:g} s).", "",
         f"This run: `{command}`, {sum(len(r) for r in runs.values())} simulations, "
         f"{runtime:.1f} s wall clock.", "",
-        "Metrics: mean and amplitude (half peak-to-peak) of alpha_dot for t >= analysis_start "
-        "(1 s); dominant frequency = largest non-DC peak of the Hann-windowed FFT of alpha_dot "
-        f"over the same window (n/a when the amplitude is below {FREQ_MIN_AMPLITUDE:g} rad/s); "
-        "max |beta| for t >= 0.1 s; ideal = (m l/H) a_x0 - omega_x0 (n/a with the servo off).",
-        "",
+        METRIC_NOTES, "",
     ]
     if log.messages:
         lines += ["FMU messages:", ""] + [f"- {m}" for m in message_lines(log)] + [""]

@@ -320,6 +320,12 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
     }
     if (warned)
         log_warning(inst, "fmi2ExitInitializationMode: %s", msg);
+    if (inst->params.servo_on && !servo_linear_loop_stable(&inst->params)) {
+        log_warning(inst, "fmi2ExitInitializationMode: the servo loop with these gains and "
+                    "c_Y2 = %g is unstable about beta = 0 (Routh-Hurwitz on the linearised "
+                    "loop, docs/servo.md); expect beta to diverge", inst->params.c_Y2);
+        warned = 1;
+    }
     instance_start_state(inst);
     int flag = instance_set_tolerances(inst);
     if (flag != 0) {

@@ -12,4 +12,8 @@ double servo_torque(const PigaParameters *p, const double x[PIGA_NX]);
 void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX],
                              double xdot[PIGA_NX]);
 
+/* 1 if the loop linearised about beta = 0 without base motion is asymptotically stable
+ * (Routh-Hurwitz on its characteristic polynomial), else 0. */
+int servo_linear_loop_stable(const PigaParameters *p);
+
 #endif

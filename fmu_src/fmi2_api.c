@@ -606,7 +606,9 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     if (call_refused(inst, "fmi2DoStep", MASK_DoStep))
         return fmi2Error;
     const double t = currentCommunicationPoint, h = communicationStepSize;
-    const double eps = 1e-12 * fmax(1.0, fabs(inst->time));
+    /* Masters that accumulate t += h and masters that compute t = k h differ by rounding
+     * that grows with the number of steps; accept that, reject anything larger. */
+    const double eps = 1e-9 * fmax(1.0, fabs(inst->time));
     if (!isfinite(t) || fabs(t - inst->time) > eps) {
         log_error(inst, "fmi2DoStep: currentCommunicationPoint %.17g is not the FMU's time "
                   "%.17g", t, inst->time);
@@ -616,7 +618,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         log_error(inst, "fmi2DoStep: communicationStepSize %g must be positive", h);
         return fmi2Error;
     }
-    const double t_end = inst->time + h;
+    inst->time = t;  /* within rounding of the FMU's own time: the master's clock rules */
+    const double t_end = t + h;
     if (inst->stop_time_defined && t_end > inst->stop_time + eps) {
         log_error(inst, "fmi2DoStep: step to %.17g goes past the stop time %.17g", t_end,
                   inst->stop_time);

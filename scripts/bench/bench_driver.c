@@ -1,0 +1,259 @@
+/* Co-simulation master in C for the PIGA FMU: dlopens PIGA.so and runs it with no Python in
+ * the loop, doing per communication step exactly what scripts/piga_fmu.py's simulate() does
+ * through fmpy: fmi2SetReal(inputs), fmi2GetReal(7 outputs), fmi2DoStep.
+ *
+ *   bench_driver --so build/fmu/binaries/linux64/PIGA.so [--step 1e-3] [--tend 100]
+ *                [--rtol 1e-8] [--ax 9.81] [--omega 2,2,2] [--sample-step 1e-2]
+ *                [--alpha-out FILE] [--mem-samples 20]
+ *
+ * Prints one JSON object on stdout with
+ *   wall_s        setupExperiment .. terminate (the simulation loop; no dlopen/instantiate)
+ *   per_step_us   wall_s / number of doSteps
+ *   intervals     for mem-samples equal slices of the run: steps done, VmRSS [kB] read from
+ *                 /proc/self/status and wall time of the slice (flat per-step cost, no growth)
+ *   maxrss_kb     getrusage peak RSS
+ *   malloc_*      allocation calls made inside fmi2DoStep / SetReal / GetReal, counted when
+ *                 the malloc-counting interposer (malloc_count.so, LD_PRELOAD) is present;
+ *                 -1 without it
+ *
+ * The FMU's VRs and GUID come from the generated header build/gen/piga_variables.h, so the
+ * driver always matches the FMU it was built with.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+#include "fmi2Functions.h"
+#include "variables.h"
+
+typedef unsigned long long (*CountFn)(void);
+
+static struct {
+    fmi2InstantiateTYPE *instantiate;
+    fmi2FreeInstanceTYPE *free_instance;
+    fmi2SetupExperimentTYPE *setup_experiment;
+    fmi2EnterInitializationModeTYPE *enter_init;
+    fmi2ExitInitializationModeTYPE *exit_init;
+    fmi2TerminateTYPE *terminate;
+    fmi2SetRealTYPE *set_real;
+    fmi2GetRealTYPE *get_real;
+    fmi2DoStepTYPE *do_step;
+} F;
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                   fmi2String category, fmi2String message, ...)
+{
+    (void)env;
+    va_list ap;
+    va_start(ap, message);
+    fprintf(stderr, "[%s %d %s] ", name, (int)status, category);
+    vfprintf(stderr, message, ap);  /* the FMU doubles every '%': printf undoes that */
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Resident set size now, from /proc/self/status (kB), or -1. */
+static long vm_rss_kb(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    long kb = -1;
+    if (!f)
+        return -1;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, "VmRSS:", 6)) {
+            kb = atol(line + 6);
+            break;
+        }
+    fclose(f);
+    return kb;
+}
+
+static void *sym(void *lib, const char *name)
+{
+    void *p = dlsym(lib, name);
+    if (!p) {
+        fprintf(stderr, "missing symbol %s: %s\n", name, dlerror());
+        exit(1);
+    }
+    return p;
+}
+
+static void usage(const char *prog)
+{
+    fprintf(stderr, "usage: %s --so PIGA.so [--step H] [--tend T] [--rtol R] [--ax A] "
+            "[--omega WX,WY,WZ] [--sample-step S] [--alpha-out FILE] [--mem-samples N]\n",
+            prog);
+    exit(2);
+}
+
+#define CHECK(call)                                                                        \
+    do {                                                                                   \
+        fmi2Status st_ = (call);                                                           \
+        if (st_ > fmi2Warning) {                                                           \
+            fprintf(stderr, "%s failed with status %d\n", #call, (int)st_);                \
+            exit(1);                                                                       \
+        }                                                                                  \
+    } while (0)
+
+int main(int argc, char **argv)
+{
+    const char *so = NULL, *alpha_out = NULL;
+    double step = 1e-3, t_end = 100.0, rtol = 1e-8, ax = 9.81, sample_step = 1e-2;
+    double omega[3] = {2.0, 2.0, 2.0};
+    int mem_samples = 20;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!v)
+            usage(argv[0]);
+        if (!strcmp(a, "--so")) so = v;
+        else if (!strcmp(a, "--step")) step = atof(v);
+        else if (!strcmp(a, "--tend")) t_end = atof(v);
+        else if (!strcmp(a, "--rtol")) rtol = atof(v);
+        else if (!strcmp(a, "--ax")) ax = atof(v);
+        else if (!strcmp(a, "--sample-step")) sample_step = atof(v);
+        else if (!strcmp(a, "--alpha-out")) alpha_out = v;
+        else if (!strcmp(a, "--mem-samples")) mem_samples = atoi(v);
+        else if (!strcmp(a, "--omega")) {
+            if (sscanf(v, "%lf,%lf,%lf", &omega[0], &omega[1], &omega[2]) != 3) usage(argv[0]);
+        } else
+            usage(argv[0]);
+        i++;
+    }
+    if (!so || mem_samples < 1)
+        usage(argv[0]);
+
+    void *lib = dlopen(so, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) {
+        fprintf(stderr, "dlopen %s: %s\n", so, dlerror());
+        return 1;
+    }
+    F.instantiate = (fmi2InstantiateTYPE *)sym(lib, "fmi2Instantiate");
+    F.free_instance = (fmi2FreeInstanceTYPE *)sym(lib, "fmi2FreeInstance");
+    F.setup_experiment = (fmi2SetupExperimentTYPE *)sym(lib, "fmi2SetupExperiment");
+    F.enter_init = (fmi2EnterInitializationModeTYPE *)sym(lib, "fmi2EnterInitializationMode");
+    F.exit_init = (fmi2ExitInitializationModeTYPE *)sym(lib, "fmi2ExitInitializationMode");
+    F.terminate = (fmi2TerminateTYPE *)sym(lib, "fmi2Terminate");
+    F.set_real = (fmi2SetRealTYPE *)sym(lib, "fmi2SetReal");
+    F.get_real = (fmi2GetRealTYPE *)sym(lib, "fmi2GetReal");
+    F.do_step = (fmi2DoStepTYPE *)sym(lib, "fmi2DoStep");
+
+    /* Present only when malloc_count.so is preloaded. Self-test: one malloc must count 1. */
+    CountFn allocs = (CountFn)dlsym(RTLD_DEFAULT, "bench_malloc_count");
+    int counter_ok = 0;
+    if (allocs) {
+        unsigned long long c0 = allocs();
+        void *volatile probe = malloc(24);
+        unsigned long long c1 = allocs();
+        free(probe);
+        counter_ok = c1 - c0 == 1;
+    }
+
+    const long n = lround(t_end / step);
+    const long every = lround(sample_step / step) > 0 ? lround(sample_step / step) : 1;
+    double *samples = malloc((size_t)(n / every + 2) * sizeof(double));
+    long *iv_steps = calloc((size_t)mem_samples, sizeof(long));
+    long *iv_rss = calloc((size_t)mem_samples, sizeof(long));
+    double *iv_wall = calloc((size_t)mem_samples, sizeof(double));
+    if (!samples || !iv_steps || !iv_rss || !iv_wall)
+        return 1;
+
+    fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    unsigned long long a0 = allocs ? allocs() : 0;
+    const double t_inst = now();
+    fmi2Component c = F.instantiate("bench", fmi2CoSimulation, PIGA_GUID, "file:///tmp",
+                                    &cb, fmi2False, fmi2False);
+    const double inst_s = now() - t_inst;
+    unsigned long long malloc_instantiate = allocs ? allocs() - a0 : 0;
+    if (!c) {
+        fprintf(stderr, "fmi2Instantiate failed\n");
+        return 1;
+    }
+
+    const fmi2ValueReference in_vr[] = {VR_a_x0, VR_omega_x0, VR_omega_y0, VR_omega_z0};
+    const fmi2Real in_val[] = {ax, omega[0], omega[1], omega[2]};
+    const fmi2ValueReference out_vr[] = {VR_alpha, VR_alpha_dot, VR_beta, VR_beta_dot,
+                                         VR_M_D, VR_V_ind, VR_a_ind};
+    fmi2Real out[7];
+    unsigned long long malloc_dostep = 0, malloc_setget = 0;
+    long n_samples = 0, iv = 0;
+    const long iv_len = n / mem_samples > 0 ? n / mem_samples : 1;
+
+    const double t0 = now();
+    double t_iv = t0;
+    a0 = allocs ? allocs() : 0;
+    CHECK(F.setup_experiment(c, fmi2True, rtol, 0.0, fmi2False, 0.0));
+    CHECK(F.enter_init(c));
+    CHECK(F.exit_init(c));
+    unsigned long long malloc_init = allocs ? allocs() - a0 : 0;
+    for (long k = 0; k <= n; k++) {
+        const double tk = (double)k * step;  /* as fmpy's loop: np.arange(n + 1) * step */
+        unsigned long long b0 = allocs ? allocs() : 0;
+        CHECK(F.set_real(c, in_vr, 4, in_val));
+        CHECK(F.get_real(c, out_vr, 7, out));
+        unsigned long long b1 = allocs ? allocs() : 0;
+        malloc_setget += b1 - b0;
+        if (k % every == 0)
+            samples[n_samples++] = out[0];
+        if (k < n) {
+            CHECK(F.do_step(c, tk, step, fmi2True));
+            if (allocs)
+                malloc_dostep += allocs() - b1;
+        }
+        if (k > 0 && k % iv_len == 0 && iv < mem_samples) {
+            const double t_now = now();
+            iv_steps[iv] = k;
+            iv_wall[iv] = t_now - t_iv;
+            iv_rss[iv] = vm_rss_kb();  /* fopen allocates: outside the counted windows */
+            t_iv = now();
+            iv++;
+        }
+    }
+    CHECK(F.terminate(c));
+    const double wall = now() - t0;
+    F.free_instance(c);
+
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    if (alpha_out) {
+        FILE *f = fopen(alpha_out, "w");
+        if (!f) {
+            perror(alpha_out);
+            return 1;
+        }
+        for (long i = 0; i < n_samples; i++)
+            fprintf(f, "%.17g\n", samples[i]);
+        fclose(f);
+    }
+    printf("{\"program\": \"bench_driver\", \"t_end\": %.17g, \"step\": %g, \"rtol\": %g, "
+           "\"n_steps\": %ld, \"wall_s\": %.9f, \"per_step_us\": %.6f, "
+           "\"instantiate_s\": %.9f, \"alpha_end\": %.17g, \"maxrss_kb\": %ld, "
+           "\"malloc_counter\": %s, \"malloc_instantiate\": %lld, \"malloc_init\": %lld, "
+           "\"malloc_dostep\": %lld, \"malloc_setget\": %lld, \"intervals\": [",
+           t_end, step, rtol, n, wall, 1e6 * wall / (double)n, inst_s, out[0], ru.ru_maxrss,
+           !allocs ? "\"absent\"" : counter_ok ? "\"ok\"" : "\"broken\"",
+           allocs ? (long long)malloc_instantiate : -1LL, allocs ? (long long)malloc_init : -1LL,
+           allocs ? (long long)malloc_dostep : -1LL, allocs ? (long long)malloc_setget : -1LL);
+    for (long i = 0; i < iv; i++)
+        printf("%s[%ld, %ld, %.9f]", i ? ", " : "", iv_steps[i], iv_rss[i], iv_wall[i]);
+    printf("]}\n");
+    free(samples);
+    free(iv_steps);
+    free(iv_rss);
+    free(iv_wall);
+    dlclose(lib);
+    return 0;
+}

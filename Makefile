@@ -17,7 +17,8 @@ SUNDIALS_LIBS := -lsundials_cvode -lsundials_sunlinsoldense -lsundials_sunmatrix
                  -lsundials_nvecserial
 CFLAGS  ?= -O2
 CFLAGS  += -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Wpedantic -Wshadow -Werror
-LDFLAGS += -shared -Wl,--version-script=fmu_src/exports.map -Wl,--no-undefined
+LDFLAGS += -shared -Wl,--version-script=fmu_src/exports.map -Wl,--no-undefined \
+           -Wl,--wrap=pow
 
 .PHONY: all fmu demo test system-deps venv clean
 

@@ -49,6 +49,16 @@ def test_binary_depends_on_libc_and_libm_only():
     assert libs <= allowed, libs - allowed
 
 
+def test_no_glibc_symbol_newer_than_2_17():
+    """The manylinux2014 baseline: Debian's static CVODE would pull pow@GLIBC_2.29."""
+    out = subprocess.run(["objdump", "-T", SO], capture_output=True, text=True,
+                         check=True).stdout
+    versions = {tuple(int(p) for p in v.split("."))
+                for v in re.findall(r"GLIBC_([0-9.]+)", out)}
+    assert versions and max(versions) <= (2, 17), sorted(versions)
+    assert re.search(r"\(GLIBC_2\.2\.5\)\s+pow\b", out)  # pow bound to the old version
+
+
 def test_value_references_in_c_agree_with_xml():
     root = ET.parse(os.path.join(REPO, "modelDescription.xml")).getroot()
     xml_vrs = {sv.get("name"): int(sv.get("valueReference"))

@@ -20,7 +20,7 @@ CFLAGS  += -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Wpedantic -Wshadow 
 LDFLAGS += -shared -Wl,--version-script=fmu_src/exports.map -Wl,--no-undefined \
            -Wl,--wrap=pow
 
-.PHONY: all fmu demo test system-deps venv clean
+.PHONY: all fmu demo test system-deps test-deps venv clean
 
 all: fmu
 
@@ -31,6 +31,14 @@ system-deps:
 	  echo "installing libsundials-dev gcc"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
 	    libsundials-dev gcc >/dev/null; \
+	fi
+
+# The memory checks of the test suite also need valgrind.
+test-deps: system-deps
+	@if ! command -v valgrind >/dev/null; then \
+	  echo "installing valgrind"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	    valgrind >/dev/null; \
 	fi
 
 $(PY): requirements.txt
@@ -68,7 +76,7 @@ fmu: system-deps $(FMU)
 demo: fmu
 	$(PY) scripts/run_scenarios.py --out $(BUILD)/report
 
-test: fmu
+test: test-deps fmu
 	$(PY) -m pytest -q tests
 
 clean:

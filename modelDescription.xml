@@ -62,6 +62,7 @@
   <LogCategories>
     <Category name="logStatusError" description="errors: bad calls, bad values, solver failures"/>
     <Category name="logStatusWarning" description="warnings: questionable but accepted values"/>
+    <Category name="logStatusDiscard" description="refused values and failed steps (fmi2Discard)"/>
     <Category name="logEvents" description="solver re-initialisations and set FMU states"/>
     <Category name="logAll" description="every FMI call"/>
   </LogCategories>

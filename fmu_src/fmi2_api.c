@@ -26,7 +26,6 @@
     (ST_INITIALIZATION_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED | ST_STEP_CANCELED          \
      | ST_TERMINATED | ST_ERROR)
 #define MASK_Set (ST_INSTANTIATED | ST_INITIALIZATION_MODE | ST_STEP_COMPLETE)
-#define MASK_FMUstate MASK_FreeInstance
 #define MASK_GetDirectionalDerivative MASK_Get
 #define MASK_SetRealInputDerivatives (ST_INSTANTIATED | ST_INITIALIZATION_MODE | ST_STEP_COMPLETE)
 #define MASK_GetRealOutputDerivatives                                                       \
@@ -56,7 +55,7 @@ static const char *state_name(InstanceState s)
 }
 
 /* NULL instance, wrong state: both logged where possible and answered with fmi2Error. */
-static int call_refused(Instance *inst, const char *function, unsigned allowed)
+int instance_call_refused(Instance *inst, const char *function, unsigned allowed)
 {
     if (!inst)
         return 1;
@@ -167,9 +166,14 @@ int instance_set_tolerances(Instance *inst)
     return solver_set_tolerances(inst->solver, inst->rtol, STATE_NOMINAL);
 }
 
-static void solver_message(void *user, const char *function, const char *message)
+/* CVODE explains its failures before fmi2DoStep returns fmi2Discard. */
+static void solver_message(void *user, int is_warning, const char *function,
+                           const char *message)
 {
-    log_error((Instance *)user, "CVODE %s: %s", function, message);
+    if (is_warning)
+        log_warning((Instance *)user, "CVODE %s: %s", function, message);
+    else
+        log_discard((Instance *)user, "CVODE %s: %s", function, message);
 }
 
 /* --- instantiation and lifetime -------------------------------------------------------- */
@@ -191,7 +195,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     memset(&probe, 0, sizeof probe);
     probe.cb = *functions;
     probe.name = (char *)(instanceName && instanceName[0] ? instanceName : "PIGA");
-    probe.log_enabled = LOG_ERROR | LOG_WARNING;
+    probe.log_enabled = LOG_STATUS_CATEGORIES;
     if (!functions->allocateMemory || !functions->freeMemory) {
         log_error(&probe, "fmi2Instantiate: allocateMemory and freeMemory callbacks are "
                   "required");
@@ -217,7 +221,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     memset(inst, 0, sizeof *inst);
     inst->cb = *functions;
-    inst->log_enabled = LOG_ERROR | LOG_WARNING | (loggingOn ? LOG_EVENTS | LOG_ALL : 0u);
+    inst->log_enabled = LOG_STATUS_CATEGORIES | (loggingOn ? LOG_EVENTS | LOG_ALL : 0u);
     inst->name = functions->allocateMemory(strlen(instanceName) + 1, 1);
     if (inst->name)
         strcpy(inst->name, instanceName);
@@ -239,7 +243,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 void fmi2FreeInstance(fmi2Component c)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2FreeInstance", MASK_FreeInstance))
+    if (instance_call_refused(inst, "fmi2FreeInstance", MASK_FreeInstance))
         return;
     solver_free(inst->solver);
     inst->cb.freeMemory(inst->name);
@@ -250,10 +254,11 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
                                const fmi2String categories[])
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2SetDebugLogging", MASK_SetDebugLogging))
+    if (instance_call_refused(inst, "fmi2SetDebugLogging", MASK_SetDebugLogging))
         return fmi2Error;
     if (nCategories == 0) {
-        inst->log_enabled = loggingOn ? LOG_ERROR | LOG_WARNING | LOG_EVENTS | LOG_ALL : 0u;
+        /* all debug categories on or off; status messages stay unless named explicitly */
+        inst->log_enabled = LOG_STATUS_CATEGORIES | (loggingOn ? LOG_EVENTS | LOG_ALL : 0u);
         return fmi2OK;
     }
     if (null_argument(inst, "fmi2SetDebugLogging", "categories[]", categories))
@@ -277,7 +282,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
                                fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2SetupExperiment", MASK_SetupExperiment))
+    if (instance_call_refused(inst, "fmi2SetupExperiment", MASK_SetupExperiment))
         return fmi2Error;
     if (toleranceDefined && !(tolerance >= 1e-14 && tolerance <= 0.1)) {
         log_error(inst, "fmi2SetupExperiment: relative tolerance %g outside [1e-14, 0.1]",
@@ -299,7 +304,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined,
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2EnterInitializationMode", MASK_EnterInitializationMode))
+    if (instance_call_refused(inst, "fmi2EnterInitializationMode", MASK_EnterInitializationMode))
         return fmi2Error;
     inst->state = ST_INITIALIZATION_MODE;
     return fmi2OK;
@@ -308,7 +313,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2ExitInitializationMode", MASK_ExitInitializationMode))
+    if (instance_call_refused(inst, "fmi2ExitInitializationMode", MASK_ExitInitializationMode))
         return fmi2Error;
     char msg[512];
     int warned = 0;
@@ -344,7 +349,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 fmi2Status fmi2Terminate(fmi2Component c)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2Terminate", MASK_Terminate))
+    if (instance_call_refused(inst, "fmi2Terminate", MASK_Terminate))
         return fmi2Error;
     inst->state = ST_TERMINATED;
     return fmi2OK;
@@ -353,7 +358,7 @@ fmi2Status fmi2Terminate(fmi2Component c)
 fmi2Status fmi2Reset(fmi2Component c)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2Reset", MASK_Reset))
+    if (instance_call_refused(inst, "fmi2Reset", MASK_Reset))
         return fmi2Error;
     set_start_values(inst);
     inst->state = ST_INSTANTIATED;
@@ -375,7 +380,7 @@ static void refresh_for_get(Instance *inst)
 static fmi2Status get_values(Instance *inst, const char *function, VariableType type,
                              const fmi2ValueReference vr[], size_t nvr, void *value)
 {
-    if (call_refused(inst, function, MASK_Get))
+    if (instance_call_refused(inst, function, MASK_Get))
         return fmi2Error;
     if (nvr == 0)
         return fmi2OK;
@@ -413,7 +418,7 @@ static int settable(const Instance *inst, const VariableInfo *v)
 static fmi2Status set_values(Instance *inst, const char *function, VariableType type,
                              const fmi2ValueReference vr[], size_t nvr, const void *value)
 {
-    if (call_refused(inst, function, MASK_Set))
+    if (instance_call_refused(inst, function, MASK_Set))
         return fmi2Error;
     if (nvr == 0)
         return fmi2OK;
@@ -434,8 +439,8 @@ static fmi2Status set_values(Instance *inst, const char *function, VariableType 
             return fmi2Error;
         }
         if (type == TYPE_REAL && !isfinite(((const fmi2Real *)value)[i])) {
-            log_error(inst, "%s: %s = %g refused: not a finite number", function, v->name,
-                      ((const fmi2Real *)value)[i]);
+            log_discard(inst, "%s: %s = %g refused: not a finite number", function, v->name,
+                        ((const fmi2Real *)value)[i]);
             return fmi2Discard;
         }
     }
@@ -474,7 +479,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                          fmi2String value[])
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2GetString", MASK_Get))
+    if (instance_call_refused(inst, "fmi2GetString", MASK_Get))
         return fmi2Error;
     (void)vr;
     (void)value;
@@ -506,7 +511,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
                          const fmi2String value[])
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2SetString", MASK_Set))
+    if (instance_call_refused(inst, "fmi2SetString", MASK_Set))
         return fmi2Error;
     (void)vr;
     (void)value;
@@ -521,7 +526,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 static fmi2Status not_provided(Instance *inst, const char *function, unsigned mask,
                                const char *why)
 {
-    if (call_refused(inst, function, mask))
+    if (instance_call_refused(inst, function, mask))
         return fmi2Error;
     log_error(inst, "%s: not provided (%s)", function, why);
     return fmi2Error;
@@ -603,7 +608,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
 {
     Instance *inst = c;
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (call_refused(inst, "fmi2DoStep", MASK_DoStep))
+    if (instance_call_refused(inst, "fmi2DoStep", MASK_DoStep))
         return fmi2Error;
     const double t = currentCommunicationPoint, h = communicationStepSize;
     /* Masters that accumulate t += h and masters that compute t = k h differ by rounding
@@ -643,8 +648,8 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
     double reached = inst->time;
     int flag = solver_advance(inst->solver, t_end, inst->x, &reached);
     if (flag != 0) {
-        log_error(inst, "fmi2DoStep: CVODE stopped at t = %.17g before %.17g (%s)", reached,
-                  t_end, solver_flag_name(flag));
+        log_discard(inst, "fmi2DoStep: CVODE stopped at t = %.17g before %.17g (%s)", reached,
+                    t_end, solver_flag_name(flag));
         inst->time = inst->last_successful_time = reached;
         inst->solver_restart = 1;
         instance_update_outputs(inst);
@@ -659,26 +664,26 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2GetStatus", MASK_GetStatus)
+    if (instance_call_refused(inst, "fmi2GetStatus", MASK_GetStatus)
         || null_argument(inst, "fmi2GetStatus", "value", value))
         return fmi2Error;
     if (s == fmi2DoStepStatus) {
         /* Only meaningful while an asynchronous step is pending; never the case here. */
-        log_error(inst, "fmi2GetStatus: fmi2DoStepStatus needs an asynchronous fmi2DoStep");
+        log_discard(inst, "fmi2GetStatus: fmi2DoStepStatus needs an asynchronous fmi2DoStep");
         return fmi2Discard;
     }
-    log_error(inst, "fmi2GetStatus: status kind %d has no fmi2Status value", (int)s);
+    log_discard(inst, "fmi2GetStatus: status kind %d has no fmi2Status value", (int)s);
     return fmi2Discard;
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2GetRealStatus", MASK_GetStatus)
+    if (instance_call_refused(inst, "fmi2GetRealStatus", MASK_GetStatus)
         || null_argument(inst, "fmi2GetRealStatus", "value", value))
         return fmi2Error;
     if (s != fmi2LastSuccessfulTime) {
-        log_error(inst, "fmi2GetRealStatus: status kind %d has no Real value", (int)s);
+        log_discard(inst, "fmi2GetRealStatus: status kind %d has no Real value", (int)s);
         return fmi2Discard;
     }
     *value = inst->last_successful_time;
@@ -688,21 +693,21 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2GetIntegerStatus", MASK_GetStatus))
+    if (instance_call_refused(inst, "fmi2GetIntegerStatus", MASK_GetStatus))
         return fmi2Error;
     (void)value;
-    log_error(inst, "fmi2GetIntegerStatus: status kind %d has no Integer value", (int)s);
+    log_discard(inst, "fmi2GetIntegerStatus: status kind %d has no Integer value", (int)s);
     return fmi2Discard;
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2GetBooleanStatus", MASK_GetStatus)
+    if (instance_call_refused(inst, "fmi2GetBooleanStatus", MASK_GetStatus)
         || null_argument(inst, "fmi2GetBooleanStatus", "value", value))
         return fmi2Error;
     if (s != fmi2Terminated) {
-        log_error(inst, "fmi2GetBooleanStatus: status kind %d has no Boolean value", (int)s);
+        log_discard(inst, "fmi2GetBooleanStatus: status kind %d has no Boolean value", (int)s);
         return fmi2Discard;
     }
     *value = fmi2False;  /* the FMU never asks to end the simulation */
@@ -712,9 +717,9 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
     Instance *inst = c;
-    if (call_refused(inst, "fmi2GetStringStatus", MASK_GetStatus))
+    if (instance_call_refused(inst, "fmi2GetStringStatus", MASK_GetStatus))
         return fmi2Error;
     (void)value;
-    log_error(inst, "fmi2GetStringStatus: status kind %d has no String value", (int)s);
+    log_discard(inst, "fmi2GetStringStatus: status kind %d has no String value", (int)s);
     return fmi2Discard;
 }

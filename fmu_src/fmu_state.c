@@ -29,10 +29,6 @@ typedef struct {
     int32_t boolean[PIGA_N_VR];
 } Snapshot;
 
-#define MASK_FMUstate                                                                       \
-    (ST_INSTANTIATED | ST_INITIALIZATION_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED           \
-     | ST_STEP_CANCELED | ST_TERMINATED | ST_ERROR)
-
 static uint64_t fnv1a(const void *data, size_t n)
 {
     const unsigned char *p = data;
@@ -51,14 +47,7 @@ static uint64_t payload_checksum(const Snapshot *s)
 
 static int refused(Instance *inst, const char *function)
 {
-    if (!inst)
-        return 1;
-    log_call(inst, "%s", function);
-    if (!(inst->state & MASK_FMUstate)) {
-        log_error(inst, "%s: not allowed in this state", function);
-        return 1;
-    }
-    return 0;
+    return instance_call_refused(inst, function, MASK_FMUstate);
 }
 
 static void capture(Instance *inst, Snapshot *s)

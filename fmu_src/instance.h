@@ -23,13 +23,22 @@ typedef enum {
     ST_FATAL = 1 << 9,
 } InstanceState;
 
-/* Log categories, in the order of <LogCategories> in modelDescription.xml. */
+/* States in which FMU states may be taken, restored, freed and (de)serialized. */
+#define MASK_FMUstate                                                                       \
+    (ST_INSTANTIATED | ST_INITIALIZATION_MODE | ST_STEP_COMPLETE | ST_STEP_FAILED           \
+     | ST_STEP_CANCELED | ST_TERMINATED | ST_ERROR)
+
+/* Log categories (names in logging.c, declared in <LogCategories> of modelDescription.xml). */
 typedef enum {
     LOG_ERROR = 1 << 0,    /* logStatusError */
     LOG_WARNING = 1 << 1,  /* logStatusWarning */
     LOG_EVENTS = 1 << 2,   /* logEvents */
     LOG_ALL = 1 << 3,      /* logAll */
+    LOG_DISCARD = 1 << 4,  /* logStatusDiscard */
 } LogCategory;
+
+/* Logged unless switched off by name: without them a refused call would be unexplained. */
+#define LOG_STATUS_CATEGORIES (LOG_ERROR | LOG_WARNING | LOG_DISCARD)
 
 #define DEFAULT_RELATIVE_TOLERANCE 1e-8
 
@@ -58,8 +67,12 @@ void log_message(Instance *inst, fmi2Status status, LogCategory category, const 
                  ...) __attribute__((format(printf, 4, 5)));
 #define log_error(inst, ...) log_message((inst), fmi2Error, LOG_ERROR, __VA_ARGS__)
 #define log_warning(inst, ...) log_message((inst), fmi2Warning, LOG_WARNING, __VA_ARGS__)
+#define log_discard(inst, ...) log_message((inst), fmi2Discard, LOG_DISCARD, __VA_ARGS__)
 #define log_event(inst, ...) log_message((inst), fmi2OK, LOG_EVENTS, __VA_ARGS__)
 #define log_call(inst, ...) log_message((inst), fmi2OK, LOG_ALL, __VA_ARGS__)
+
+/* 1 (with a logged error) if inst is NULL or its state is not in the mask `allowed`. */
+int instance_call_refused(Instance *inst, const char *function, unsigned allowed);
 
 /* Name of a log category for fmi2SetDebugLogging; returns 0 if unknown. */
 unsigned log_category_from_name(const char *name);

@@ -9,6 +9,7 @@ static const struct { const char *name; LogCategory bit; } CATEGORIES[] = {
     {"logStatusWarning", LOG_WARNING},
     {"logEvents", LOG_EVENTS},
     {"logAll", LOG_ALL},
+    {"logStatusDiscard", LOG_DISCARD},
 };
 
 unsigned log_category_from_name(const char *name)

@@ -35,10 +35,9 @@ static void cvode_error(int code, const char *module, const char *function, char
                         void *data)
 {
     Solver *s = data;
-    (void)code;
     (void)module;
     if (s->message)
-        s->message(s->user, function, msg);
+        s->message(s->user, code == CV_WARNING, function, msg);
 }
 
 Solver *solver_create(int n, SolverRhs rhs, SolverMessage message, void *user)

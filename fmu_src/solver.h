@@ -8,8 +8,9 @@
 /* Right-hand side: returns 0 on success, > 0 for a recoverable failure (CVODE retries with a
  * smaller step), < 0 to abort. */
 typedef int (*SolverRhs)(double t, const double *x, double *xdot, void *user);
-/* Receives CVODE's own error messages. */
-typedef void (*SolverMessage)(void *user, const char *function, const char *message);
+/* Receives CVODE's own messages: warnings (is_warning = 1) and the reasons of failures. */
+typedef void (*SolverMessage)(void *user, int is_warning, const char *function,
+                              const char *message);
 
 typedef struct Solver Solver;
 

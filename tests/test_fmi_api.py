@@ -235,3 +235,42 @@ def test_many_instances_are_independent(fmu, log):
     assert np.array_equal(run_steps(fmu, alone, 100), results[7])
     for s in instances + [alone]:
         s.freeInstance()
+
+
+def test_every_declared_log_category_is_accepted(fmu, log):
+    s = fmu.instantiate(logger=log)
+    for category in fmu.description.logCategories:
+        names = (c_char_p * 1)(category.name.encode())
+        assert s.fmi2SetDebugLogging(s.component, 1, 1, names) == 0, category.name
+    s.freeInstance()
+
+
+def test_debug_logging_off_keeps_error_messages(fmu, log):
+    s = fmu.instantiate(logger=log, logging_on=True)
+    s.fmi2SetDebugLogging(s.component, 0, 0, None)
+    n = len(log.records)
+    s.setupExperiment()  # no logAll message now
+    assert len(log.records) == n
+    with pytest.raises(FMICallException):
+        s.doStep(0.0, 1e-3)
+    assert "fmi2DoStep: not allowed" in log.records[-1][2]
+    s.freeInstance()
+
+
+def test_discard_is_logged_with_discard_status(fmu, log):
+    s = started(fmu, log)
+    with pytest.raises(FMICallException):
+        s.setReal([fmu.vr["a_x0"]], [math.nan])
+    assert log.records[-1][0] == FMI_DISCARD and log.records[-1][1] == "logStatusDiscard"
+    s.freeInstance()
+
+
+def test_master_clock_within_rounding_is_accepted(fmu, log):
+    s = started(fmu, log)
+    t = 0.0
+    for _ in range(1000):  # accumulate t += h, as many masters do
+        s.doStep(t, 1e-4)
+        t += 1e-4
+    s.doStep(0.1, 1e-4)  # and then k h: differs from the sum by rounding only
+    expect_status(lambda: s.doStep(0.1001 + 1e-6, 1e-4), FMI_ERROR, log, "is not the FMU's time")
+    s.freeInstance()

@@ -25,6 +25,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import error_model as em  # noqa: E402
 from piga_fmu import DEFAULT_FMU, OUTPUTS, PigaFmu, simulate  # noqa: E402
 
 SCENARIOS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "scenarios.json")
@@ -111,6 +112,7 @@ class CurveRun:
     result: object
     elapsed: float
     metrics: dict = field(default_factory=dict)
+    signals: dict = field(default_factory=dict)  # computed signals, by name
 
     @property
     def label(self):
@@ -168,22 +170,61 @@ def run_all(fmu, figures, log):
 
 
 # --- signals ---------------------------------------------------------------------------------
+def base_motion(run):
+    """The error model's input vector (a, omega, domega, M_Y2R) of a run on its time grid."""
+    names = [f"{q}_{a}0" for q in ("a", "omega", "domega") for a in AXES]
+    return tuple(signal(run, n) for n in names) + (run.params["M_Y2R"],)
+
+
+def model_signal(predict):
+    """A DERIVED signal: an error-model prediction of alpha_dot from the run's base motion and
+    the FMU's own alpha(t), beta(t) (the operating point); n/a (NaN) with the servo off."""
+    def derived(run):
+        r = run.result
+        if not run.params["servo_on"]:
+            return np.full_like(r.time, np.nan)
+        return predict(run.params, base_motion(run), r["alpha"], r["beta"])
+    return derived
+
+
+def compensated(run):
+    """a_x0 recovered from the FMU's alpha_dot by inverting the quasi-static error model."""
+    r = run.result
+    if not run.params["servo_on"]:
+        return np.full_like(r.time, np.nan)
+    return em.compensated_specific_force(run.params, r["alpha_dot"], base_motion(run),
+                                         r["alpha"], r["beta"])
+
+
 DERIVED = {
-    "alpha_ddot": lambda r: np.gradient(r["alpha_dot"], r.time),
-    "beta_ddot": lambda r: np.gradient(r["beta_dot"], r.time),
+    "alpha_ddot": lambda run: np.gradient(run.result["alpha_dot"], run.result.time),
+    "beta_ddot": lambda run: np.gradient(run.result["beta_dot"], run.result.time),
+    "alpha_dot_model": model_signal(em.quasi_static_alpha_dot),
+    "alpha_dot_eq6": model_signal(em.second_order_alpha_dot),
+    "alpha_dot_printed": model_signal(em.printed_alpha_dot),
+    "a_comp": compensated,
+    "a_ind_error": lambda run: run.result["a_ind"] - signal(run, "a_x0"),
+    "a_comp_error": lambda run: compensated(run) - signal(run, "a_x0"),
 }
+for _name in ("model", "eq6", "printed"):
+    DERIVED[f"residual_{_name}"] = (
+        lambda run, _n=_name: run.result["alpha_dot"] - signal(run, f"alpha_dot_{_n}"))
 
 
 def signal(run, name):
-    """A signal of a run on its time grid: an FMU output, a DERIVED signal or an FMU input."""
+    """A signal of a run on its time grid: an FMU output, a DERIVED signal or an FMU input
+    (computed once per run)."""
     r = run.result
     if name in r.outputs:
         return r[name]
-    if name in DERIVED:
-        return DERIVED[name](r)
-    if callable(run.inputs):
-        return np.array([run.inputs(t).get(name, 0.0) for t in r.time])
-    return np.full_like(r.time, float(run.inputs.get(name, 0.0)))
+    if name not in run.signals:
+        if name in DERIVED:
+            run.signals[name] = DERIVED[name](run)
+        elif callable(run.inputs):
+            run.signals[name] = np.array([run.inputs(t).get(name, 0.0) for t in r.time])
+        else:
+            run.signals[name] = np.full_like(r.time, float(run.inputs.get(name, 0.0)))
+    return run.signals[name]
 
 
 def window(run, name, t_start):
@@ -287,6 +328,25 @@ def error_vs_ideal(run):
     return None if ideal is None else mean_alpha_dot_periods(run) - ideal
 
 
+def rms_after_start(name):
+    """Metric function: RMS of a signal over the analysis window (None where it is NaN)."""
+    def rms(run):
+        x = analysis(run, name)
+        return None if np.isnan(x).any() else float(np.sqrt(np.mean(x * x)))
+    return rms
+
+
+def model_amplitude(run):
+    x = analysis(run, "alpha_dot_model")
+    return None if np.isnan(x).any() else float(np.ptp(x) / 2)
+
+
+def compensation_gain(run):
+    """How many times smaller the compensated acceleration error is than the raw one."""
+    raw, comp = rms_after_start("a_ind_error")(run), rms_after_start("a_comp_error")(run)
+    return None if raw is None or comp is None or comp == 0 else raw / comp
+
+
 METRICS = [
     Metric("mean_alpha_dot", "mean", "{:.5f}", mean_alpha_dot),
     Metric("mean_alpha_dot_periods", "mean(periods)", "{:.5f}", mean_alpha_dot_periods),
@@ -297,6 +357,14 @@ METRICS = [
     Metric("max_abs_beta", "max abs(beta)", "{:.2e}", max_abs_beta),
     Metric("ideal_alpha_dot", "ideal", "{:.5f}", ideal_alpha_dot),
     Metric("error_vs_ideal", "mean(periods)-ideal", "{:+.2e}", error_vs_ideal),
+    Metric("amp_model", "amp model", "{:.3e}", model_amplitude),
+    Metric("rms_residual_model", "rms res model", "{:.2e}", rms_after_start("residual_model")),
+    Metric("rms_residual_eq6", "rms res eq6", "{:.2e}", rms_after_start("residual_eq6")),
+    Metric("rms_residual_printed", "rms res printed", "{:.2e}",
+           rms_after_start("residual_printed")),
+    Metric("rms_a_ind_error", "rms a_ind-a", "{:.2e}", rms_after_start("a_ind_error")),
+    Metric("rms_a_comp_error", "rms a_comp-a", "{:.2e}", rms_after_start("a_comp_error")),
+    Metric("compensation_gain", "comp gain", "{:.3g}", compensation_gain),
 ]
 METRIC_NOTES = (
     "Columns (alpha_dot in rad/s, over t >= analysis_start = 1 s): mean; mean(periods) = mean "
@@ -306,7 +374,14 @@ METRIC_NOTES = (
     "approximate for quasi-periodic ones such as extra_sine); amp = half peak-to-peak; freq = "
     "largest non-DC peak of the Hann-windowed, zero-padded FFT (n/a when amp < "
     f"{FREQ_MIN_AMPLITUDE:g} rad/s); min, max; max abs(beta) [rad] for t >= 0.1 s; ideal = "
-    "(m l/H) a_x0 - omega_x0 (n/a with the servo off); mean(periods) - ideal.")
+    "(m l/H) a_x0 - omega_x0 (n/a with the servo off); mean(periods) - ideal. "
+    "Error model (scripts/error_model.py, docs/error-model.md; n/a with the servo off), "
+    "evaluated at the FMU's own alpha(t), beta(t): amp model = half peak-to-peak of the "
+    "quasi-static model's alpha_dot; rms res model / eq6 / printed = RMS of alpha_dot(FMU) "
+    "minus the quasi-static model, its second-order expansion (corrected eq. (6)) and eq. (6) "
+    "as printed [rad/s]; rms a_ind-a = RMS error of the raw indicated acceleration "
+    "(H/(m l)) alpha_dot against a_x0, rms a_comp-a the same after compensating with the "
+    "quasi-static model [m/s2]; comp gain = their ratio.")
 
 
 def compute_metrics(run, metrics=METRICS):
@@ -344,11 +419,28 @@ def plot_panel(ax, runs, panel):
         ax.set_ylabel(y)
         ax.set_title(f"phase portrait {y} vs {x}", fontsize=9)
     else:
+        first, *overlays = panel.split("+")
         for run in runs:
-            ax.plot(run.result.time, signal(run, panel), lw=0.8, label=run.label)
+            line, = ax.plot(run.result.time, signal(run, first), lw=0.8, label=run.label)
+            for name in overlays:
+                ax.plot(run.result.time, signal(run, name), lw=0.8, ls="--",
+                        color=line.get_color())
         ax.set_xlabel("t [s]")
-        ax.set_ylabel(panel)
+        ax.set_ylabel(panel if not overlays else f"{first} (solid), {', '.join(overlays)} "
+                      "(dashed)", fontsize=8 if overlays else None)
+        if first.startswith("residual"):
+            zoom_after_start(ax, runs, first)
     ax.grid(True, alpha=0.3)
+
+
+def zoom_after_start(ax, runs, name):
+    """Scale the y axis to the signal after the start transient (t >= analysis_start)."""
+    values = np.concatenate([analysis(run, name) for run in runs])
+    values = values[np.isfinite(values)]
+    if values.size and np.ptp(values) > 0:
+        pad = 0.1 * np.ptp(values)
+        ax.set_ylim(values.min() - pad, values.max() + pad)
+    ax.set_title(f"{name} (y range from t >= {runs[0].fig['analysis_start']:g} s)", fontsize=8)
 
 
 def plot_figure(fig, runs, path):

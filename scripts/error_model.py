@@ -1,13 +1,14 @@
 """The PIGA error model of the paper's eq. (6), printed and corrected (docs/error-model.md).
 
 The corrected model comes from the derived inner-axis equation (docs/dynamics.md) with the
-servo holding the inner gimbal still (beta_dot = beta_ddot = 0, alpha_ddot neglected). In
-terms of the outer gimbal's inertial rate u = alpha_dot + omega_x0 the balance is
+servo holding the inner gimbal still (beta_dot = beta_ddot = 0) and the outer gimbal's
+inertial rate u = alpha_dot + omega_x0 quasi-steady (du/dt = alpha_ddot + dwx0 neglected; the
+paper neglects alpha_ddot instead, which keeps a spurious dDelta_x term). The balance is
 
     (K1/2) u^2 + (H cos b + B) u - N = 0,
     B  = (G2 - I_Y2) wZ1 + 2 K2 wY1,
     N  = m l (aX1 cos b - aZ1 sin b) - M_Y2R + H sin b wZ1 + I_Y2 d1y + K2 d1z
-         + M12 (dwx0 + wY1 wZ1) + K2 wx0 wY1 - I_Y2 wx0 wZ1 + (K1/2) wZ1^2,
+         + M12 wY1 wZ1 + K2 wx0 wY1 - I_Y2 wx0 wZ1 + (K1/2) wZ1^2,
 
 with the frame-1 components wY1, wZ1 of the base rate, d1y, d1z of its derivative, aX1, aZ1 of
 the specific force, and K1, K2, G2, M12 functions of beta. Its root is the quasi-static model
@@ -66,7 +67,9 @@ def _balance_terms(p, x, alpha, beta):
     wY1, wZ1 = wy * ca + wz * sa, -wy * sa + wz * ca
     d1y, d1z = dy * ca + dz * sa, -dy * sa + dz * ca
     aZ1 = -ay * sa + az * ca
-    N1 = ml * (ax * cb - aZ1 * sb) - MR + H * sb * wZ1 + I_Y2 * d1y + K2 * d1z + M12 * dx
+    # M12 (alpha_ddot + dwx0) = M12 du/dt: the servo holds the inertial rate u, not alpha_dot,
+    # so the input-axis angular acceleration drops out (alpha_ddot = -dwx0 when u is steady)
+    N1 = ml * (ax * cb - aZ1 * sb) - MR + H * sb * wZ1 + I_Y2 * d1y + K2 * d1z
     N2 = M12 * wY1 * wZ1 + K2 * wx * wY1 - I_Y2 * wx * wZ1 + 0.5 * K1 * wZ1 ** 2
     B = (G2 - I_Y2) * wZ1 + 2 * K2 * wY1
     return 0.5 * K1, H * cb + B, N1, N2, H * cb, B
@@ -117,9 +120,13 @@ def corrected_coefficients(p, alpha, beta):
     return coeffs
 
 
-def paper_named(coeffs):
-    """The corrected coefficients under the paper's names."""
-    return {name: coeffs[monomial] for name, (monomial, _) in PAPER_TERMS.items()}
+def paper_named(coeffs, M_Y2R=0.0):
+    """The corrected coefficients under the paper's names; K_0 collects the terms of the
+    disturbance torque M_Y2R (an input of the expansion) at the given value."""
+    named = {name: coeffs[monomial] for name, (monomial, _) in PAPER_TERMS.items()}
+    named["K_0"] = (coeffs[()] + coeffs[("M_Y2R",)] * M_Y2R
+                    + coeffs[("M_Y2R", "M_Y2R")] * M_Y2R ** 2)
+    return named
 
 
 def printed_coefficients(p, alpha, beta):

@@ -75,6 +75,7 @@ fmu: system-deps $(FMU)
 # --- main job and tests ----------------------------------------------------------------------
 demo: fmu
 	$(PY) scripts/run_scenarios.py --out $(BUILD)/report
+	$(PY) scripts/identify.py --out $(BUILD)/report
 
 test: test-deps fmu
 	$(PY) -m pytest -q tests

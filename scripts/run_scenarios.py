@@ -500,6 +500,9 @@ def write_index(figures, runs, log, out, command, runtime):
         f"This run: `{command}`, {sum(len(r) for r in runs.values())} simulations, "
         f"{runtime:.1f} s wall clock.", "",
         METRIC_NOTES, "",
+        "The error model and its derivation: docs/error-model.md. Its coefficients identified "
+        "from FMU runs against the analytic values: [identification.md](identification.md) "
+        "(written by `scripts/identify.py`, also part of `make demo`).", "",
     ]
     if log.messages:
         lines += ["FMU messages:", ""] + [f"- {m}" for m in message_lines(log)] + [""]

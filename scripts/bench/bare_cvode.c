@@ -10,6 +10,19 @@
  *                     at its own pace and interpolates the outputs
  *   --mode stoptime   CVodeSetStopTime(tout) before every output, as the FMU's doStep does
  *
+ * Experiments for docs/performance.md (defaults = what the FMU does):
+ *   --jac userdq      a user Jacobian function computing the same column-wise difference
+ *                     quotient as CVODE's internal cvLsDenseDQJac, but into preallocated
+ *                     storage (cvLsDenseDQJac calls N_VCloneEmpty/N_VDestroy every time)
+ *   --fused 1         N_VEnableFusedOps_Serial on the state vector (fewer vector-op calls)
+ *   --lsetup-freq N   CVodeSetLSetupFrequency (CVODE's default msbp is 20)
+ *   --reinit 1        CVodeReInit at every output time (what the FMU does in every doStep
+ *                     when an input changed), constant inputs otherwise
+ *   --init-step H     CVodeSetInitStep(H): skip CVODE's initial step estimation after
+ *                     each (re)initialisation
+ * With the malloc-counting interposer preloaded (malloc_count.so) the allocation calls made
+ * inside CVode() after set-up are reported as malloc_in_cvode.
+ *
  * Scenario: constant specific force a = (a_x0, 0, 0) and base rate omega (constant, domega
  * = 0), parameters at their modelDescription.xml start values (via the generated variable
  * table), zero initial state. Prints one JSON object on stdout: wall time, CVODE counters and
@@ -17,13 +30,16 @@
  *
  *   bare_cvode [--tend 100] [--rtol 1e-8] [--out-step 1e-3] [--mode normal|stoptime]
  *              [--sample-step 1e-2] [--alpha-out FILE] [--ax 9.81] [--omega 2,2,2]
+ *              [--jac cvode|userdq] [--fused 0|1] [--lsetup-freq N]
+ *              [--reinit 0|1] [--init-step H]
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <time.h>
 
 #include <cvode/cvode.h>
@@ -41,7 +57,13 @@ static const double NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
 typedef struct {
     PigaParameters p;
     BaseMotion u;
+    void *cvode;     /* for the user DQ Jacobian: error weights and step size */
+    N_Vector ewt;    /* preallocated */
+    N_Vector col;    /* preallocated empty vector, pointed at one Jacobian column at a time */
+    long dq_rhs;     /* RHS evaluations made by the user DQ Jacobian */
 } Problem;
+
+typedef unsigned long long (*CountFn)(void);
 
 /* The FMU's rhs (fmi2_api.c) without the Instance indirection: same calls, same checks. */
 static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
@@ -54,6 +76,41 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
         if (!isfinite(xdot[i]))
             return 1;
     return 0;
+}
+
+/* The difference quotient of cvLsDenseDQJac (SUNDIALS 6.4 cvode_ls.c), same increments
+ * (constraints are not used here), without its per-call N_VCloneEmpty/N_VDestroy. */
+static int user_dq_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data,
+                       N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+{
+    Problem *pb = data;
+    (void)tmp2;
+    (void)tmp3;
+    sunrealtype h = 0.0;
+    if (CVodeGetErrWeights(pb->cvode, pb->ewt) != CV_SUCCESS
+        || CVodeGetCurrentStep(pb->cvode, &h) != CV_SUCCESS)
+        return -1;
+    const sunindextype n = SUNDenseMatrix_Columns(J);
+    double *yd = N_VGetArrayPointer(y), *ew = N_VGetArrayPointer(pb->ewt);
+    const double srur = sqrt(DBL_EPSILON);
+    const double fnorm = N_VWrmsNorm(fy, pb->ewt);
+    const double min_inc = fnorm != 0.0 ? 1000.0 * fabs(h) * DBL_EPSILON * (double)n * fnorm
+                                        : 1.0;
+    int retval = 0;
+    for (sunindextype j = 0; j < n; j++) {
+        N_VSetArrayPointer(SUNDenseMatrix_Column(J, j), pb->col);
+        const double saved = yd[j];
+        const double inc = fmax(srur * fabs(saved), min_inc / ew[j]);
+        yd[j] += inc;
+        retval = rhs(t, y, tmp1, data);
+        pb->dq_rhs++;
+        yd[j] = saved;
+        if (retval != 0)
+            break;
+        N_VLinearSum(1.0 / inc, tmp1, -1.0 / inc, fy, pb->col);
+    }
+    N_VSetArrayPointer(NULL, pb->col);
+    return retval;
 }
 
 static double start(int vr) { return PIGA_VARIABLES[vr].start; }
@@ -82,7 +139,9 @@ static double now(void)
 static void usage(const char *prog)
 {
     fprintf(stderr, "usage: %s [--tend T] [--rtol R] [--out-step H] [--mode normal|stoptime] "
-            "[--sample-step S] [--alpha-out FILE] [--ax A] [--omega WX,WY,WZ]\n", prog);
+            "[--sample-step S] [--alpha-out FILE] [--ax A] [--omega WX,WY,WZ] "
+            "[--jac cvode|userdq] [--fused 0|1] [--lsetup-freq N] "
+            "[--reinit 0|1] [--init-step H]\n", prog);
     exit(2);
 }
 
@@ -90,7 +149,10 @@ int main(int argc, char **argv)
 {
     double t_end = 100.0, rtol = 1e-8, out_step = 1e-3, sample_step = 1e-2, ax = 9.81;
     double omega[3] = {2.0, 2.0, 2.0};
-    int stoptime = 0;
+    int stoptime = 0, user_jac = 0, fused = 0;
+    long lsetup_freq = 0;
+    int reinit = 0;
+    double init_step = 0.0;
     const char *alpha_out = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -104,7 +166,14 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--ax")) ax = atof(v);
         else if (!strcmp(a, "--omega")) {
             if (sscanf(v, "%lf,%lf,%lf", &omega[0], &omega[1], &omega[2]) != 3) usage(argv[0]);
-        } else if (!strcmp(a, "--mode")) {
+        } else if (!strcmp(a, "--jac")) {
+            if (!strcmp(v, "userdq")) user_jac = 1;
+            else if (strcmp(v, "cvode")) usage(argv[0]);
+        } else if (!strcmp(a, "--fused")) fused = atoi(v);
+        else if (!strcmp(a, "--lsetup-freq")) lsetup_freq = atol(v);
+        else if (!strcmp(a, "--reinit")) reinit = atoi(v);
+        else if (!strcmp(a, "--init-step")) init_step = atof(v);
+        else if (!strcmp(a, "--mode")) {
             if (!strcmp(v, "stoptime")) stoptime = 1;
             else if (strcmp(v, "normal")) usage(argv[0]);
         } else
@@ -132,6 +201,11 @@ int main(int argc, char **argv)
     N_Vector y = N_VNew_Serial(PIGA_NX, ctx), atol = N_VNew_Serial(PIGA_NX, ctx);
     SUNMatrix jac = SUNDenseMatrix(PIGA_NX, PIGA_NX, ctx);
     SUNLinearSolver ls = SUNLinSol_Dense(y, jac, ctx);
+    pb.cvode = cv;
+    pb.ewt = N_VNew_Serial(PIGA_NX, ctx);
+    pb.col = N_VNewEmpty_Serial(PIGA_NX, ctx);
+    if (fused && N_VEnableFusedOps_Serial(y, SUNTRUE) != 0)
+        return 1;
     double *x = N_VGetArrayPointer(y), *at = N_VGetArrayPointer(atol);
     for (int i = 0; i < PIGA_NX; i++) {
         x[i] = 0.0;  /* alpha, beta and rates at rest; servo filter state = beta_start = 0 */
@@ -141,26 +215,56 @@ int main(int argc, char **argv)
     if (CVodeInit(cv, rhs, 0.0, y) != CV_SUCCESS || CVodeSetUserData(cv, &pb) != CV_SUCCESS
         || CVodeSVtolerances(cv, rtol, atol) != CV_SUCCESS
         || CVodeSetLinearSolver(cv, ls, jac) != CV_SUCCESS
-        || CVodeSetMaxNumSteps(cv, MAX_INTERNAL_STEPS) != CV_SUCCESS) {
+        || CVodeSetMaxNumSteps(cv, MAX_INTERNAL_STEPS) != CV_SUCCESS
+        || (user_jac && CVodeSetJacFn(cv, user_dq_jac) != CV_SUCCESS)
+        || (lsetup_freq > 0 && CVodeSetLSetupFrequency(cv, lsetup_freq) != CV_SUCCESS)
+        || (init_step > 0.0 && CVodeSetInitStep(cv, init_step) != CV_SUCCESS)) {
         fprintf(stderr, "CVODE set-up failed\n");
         return 1;
     }
     long n_samples = 0;
     samples[n_samples++] = x[X_ALPHA];
     sunrealtype t = 0.0;
+    CountFn allocs = (CountFn)dlsym(RTLD_DEFAULT, "bench_malloc_count");
+    long acc_steps = 0, acc_rhs = 0, acc_rhs_jac = 0, acc_jac = 0, acc_setups = 0;
+    long acc_nni = 0, acc_nncf = 0, acc_netf = 0;
+    unsigned long long malloc_in_cvode = 0;
     for (long k = 1; k <= n_out; k++) {
-        const double tout = (double)k * out_step;
+        /* The output times exactly as the FMU computes its stop times: the master passes
+         * t_k = k h (bench_driver and fmpy's loop) and fmi2DoStep integrates to t_k + h.
+         * This differs from k h by an ulp at times, and stop-time stepping is sensitive to
+         * that: CVODE's step-size controller can settle into one or two steps per output
+         * during the servo transient depending on it. With the same arithmetic the bare run
+         * takes exactly the FMU's steps. */
+        const double tout = (double)(k - 1) * out_step + out_step;
         int flag = CV_SUCCESS;
         if (stoptime)
             flag = CVodeSetStopTime(cv, tout);
+        const unsigned long long a0 = allocs ? allocs() : 0;
         if (flag == CV_SUCCESS)
             flag = CVode(cv, tout, y, &t, CV_NORMAL);
+        if (allocs)
+            malloc_in_cvode += allocs() - a0;
         if (flag < 0) {
             fprintf(stderr, "CVode failed at t = %.17g: %d\n", (double)t, flag);
             return 1;
         }
         if (k % every == 0)
             samples[n_samples++] = x[X_ALPHA];
+        if (reinit && k < n_out) {
+            /* CVODE's counters restart at CVodeReInit: accumulate them first. */
+            long a = 0;
+            CVodeGetNumSteps(cv, &a); acc_steps += a;
+            CVodeGetNumRhsEvals(cv, &a); acc_rhs += a;
+            CVodeGetNumLinRhsEvals(cv, &a); acc_rhs_jac += a;
+            CVodeGetNumJacEvals(cv, &a); acc_jac += a;
+            CVodeGetNumLinSolvSetups(cv, &a); acc_setups += a;
+            CVodeGetNumNonlinSolvIters(cv, &a); acc_nni += a;
+            CVodeGetNumNonlinSolvConvFails(cv, &a); acc_nncf += a;
+            CVodeGetNumErrTestFails(cv, &a); acc_netf += a;
+            if (CVodeReInit(cv, tout, y) != CV_SUCCESS)
+                return 1;
+        }
     }
     const double wall = now() - t0_wall;
 
@@ -175,8 +279,18 @@ int main(int argc, char **argv)
     CVodeGetNumNonlinSolvConvFails(cv, &nncf);
     CVodeGetNumErrTestFails(cv, &netf);
     CVodeGetLastStep(cv, &hlast);
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
+    nst += acc_steps; nfe += acc_rhs; nfels += acc_rhs_jac; nje += acc_jac;
+    nsetups += acc_setups; nni += acc_nni; nncf += acc_nncf; netf += acc_netf;
+    long vmhwm = -1;  /* peak RSS since exec; ru_maxrss would include a forking parent's */
+    {
+        FILE *f = fopen("/proc/self/status", "r");
+        char line[256];
+        while (f && fgets(line, sizeof line, f))
+            if (!strncmp(line, "VmHWM:", 6))
+                vmhwm = strtol(line + 6, NULL, 10);
+        if (f)
+            fclose(f);
+    }
 
     if (alpha_out) {
         FILE *f = fopen(alpha_out, "w");
@@ -193,15 +307,21 @@ int main(int argc, char **argv)
            "\"rhs_evals\": %ld, \"rhs_evals_jac\": %ld, \"jac_evals\": %ld, "
            "\"lin_setups\": %ld, \"newton_iters\": %ld, \"newton_fails\": %ld, "
            "\"err_test_fails\": %ld, \"h_last\": %g, \"alpha_end\": %.17g, "
-           "\"maxrss_kb\": %ld}\n",
-           stoptime ? "stoptime" : "normal", t_end, rtol, out_step, n_out, wall, nst, nfe,
-           nfels, nje, nsetups, nni, nncf, netf, (double)hlast, x[X_ALPHA], ru.ru_maxrss);
+           "\"vmhwm_kb\": %ld, \"jac\": \"%s\", \"fused\": %d, \"lsetup_freq\": %ld, "
+           "\"malloc_in_cvode\": %lld, \"reinit\": %d, \"init_step\": %g}\n",
+           stoptime ? "stoptime" : "normal", t_end, rtol, out_step, n_out, wall, nst,
+           nfe, user_jac ? pb.dq_rhs : nfels, nje, nsetups, nni, nncf, netf, (double)hlast,
+           x[X_ALPHA], vmhwm, user_jac ? "userdq" : "cvode", fused,
+           lsetup_freq > 0 ? lsetup_freq : 20, allocs ? (long long)malloc_in_cvode : -1LL,
+           reinit, init_step);
 
     CVodeFree(&cv);
     SUNLinSolFree(ls);
     SUNMatDestroy(jac);
     N_VDestroy(y);
     N_VDestroy(atol);
+    N_VDestroy(pb.ewt);
+    N_VDestroy(pb.col);
     SUNContext_Free(&ctx);
     free(samples);
     return 0;

@@ -4,35 +4,43 @@
  *
  *   bench_driver --so build/fmu/binaries/linux64/PIGA.so [--step 1e-3] [--tend 100]
  *                [--rtol 1e-8] [--ax 9.81] [--omega 2,2,2] [--sample-step 1e-2]
- *                [--alpha-out FILE] [--mem-samples 20]
+ *                [--alpha-out FILE] [--mem-samples 20] [--sine AMP,FREQ]
+ *
+ * --sine makes the input change every step (omega_y0 = omega_y + AMP sin(2 pi FREQ t) with
+ * domega_y0 its derivative), the path on which the FMU re-initialises CVODE in every doStep.
  *
  * Prints one JSON object on stdout with
  *   wall_s        setupExperiment .. terminate (the simulation loop; no dlopen/instantiate)
  *   per_step_us   wall_s / number of doSteps
  *   intervals     for mem-samples equal slices of the run: steps done, VmRSS [kB] read from
  *                 /proc/self/status and wall time of the slice (flat per-step cost, no growth)
- *   maxrss_kb     getrusage peak RSS
+ *   vmhwm_kb      peak RSS since exec (VmHWM); getrusage's ru_maxrss is not used because
+ *                 after fork+exec from a large parent (Python) it reports the parent's peak
  *   malloc_*      allocation calls made inside fmi2DoStep / SetReal / GetReal, counted when
  *                 the malloc-counting interposer (malloc_count.so, LD_PRELOAD) is present;
  *                 -1 without it
+ *   cvode_*       CVODE's counters (steps, RHS evaluations without the Jacobian's, Jacobian
+ *                 evaluations, re-initialisations) when the library is the instrumented
+ *                 build PIGA_stats.so (scripts/bench/fmu_stats.c); -1 for the real FMU
  *
- * The FMU's VRs and GUID come from the generated header build/gen/piga_variables.h, so the
- * driver always matches the FMU it was built with.
+ * The FMU's VRs and GUID come from the generated header piga_variables.h; scripts/bench.py
+ * compiles the driver against the sources/ directory of the FMU it benchmarks, so the two
+ * always match.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE
 #include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <time.h>
 
 #include "fmi2Functions.h"
 #include "variables.h"
 
 typedef unsigned long long (*CountFn)(void);
+typedef void (*StatsFn)(void *component, long out[4]);
 
 static struct {
     fmi2InstantiateTYPE *instantiate;
@@ -65,17 +73,18 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Resident set size now, from /proc/self/status (kB), or -1. */
-static long vm_rss_kb(void)
+/* A field of /proc/self/status in kB ("VmRSS:" now, "VmHWM:" peak since exec), or -1. */
+static long proc_status_kb(const char *field)
 {
     FILE *f = fopen("/proc/self/status", "r");
     char line[256];
     long kb = -1;
+    const size_t n = strlen(field);
     if (!f)
         return -1;
     while (fgets(line, sizeof line, f))
-        if (!strncmp(line, "VmRSS:", 6)) {
-            kb = atol(line + 6);
+        if (!strncmp(line, field, n)) {
+            kb = atol(line + n);
             break;
         }
     fclose(f);
@@ -95,7 +104,8 @@ static void *sym(void *lib, const char *name)
 static void usage(const char *prog)
 {
     fprintf(stderr, "usage: %s --so PIGA.so [--step H] [--tend T] [--rtol R] [--ax A] "
-            "[--omega WX,WY,WZ] [--sample-step S] [--alpha-out FILE] [--mem-samples N]\n",
+            "[--omega WX,WY,WZ] [--sample-step S] [--alpha-out FILE] [--mem-samples N] "
+            "[--sine AMP,FREQ]\n",
             prog);
     exit(2);
 }
@@ -115,6 +125,7 @@ int main(int argc, char **argv)
     double step = 1e-3, t_end = 100.0, rtol = 1e-8, ax = 9.81, sample_step = 1e-2;
     double omega[3] = {2.0, 2.0, 2.0};
     int mem_samples = 20;
+    double sine_amp = 0.0, sine_freq = 0.0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!v)
@@ -129,6 +140,8 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--mem-samples")) mem_samples = atoi(v);
         else if (!strcmp(a, "--omega")) {
             if (sscanf(v, "%lf,%lf,%lf", &omega[0], &omega[1], &omega[2]) != 3) usage(argv[0]);
+        } else if (!strcmp(a, "--sine")) {
+            if (sscanf(v, "%lf,%lf", &sine_amp, &sine_freq) != 2) usage(argv[0]);
         } else
             usage(argv[0]);
         i++;
@@ -151,6 +164,9 @@ int main(int argc, char **argv)
     F.get_real = (fmi2GetRealTYPE *)sym(lib, "fmi2GetReal");
     F.do_step = (fmi2DoStepTYPE *)sym(lib, "fmi2DoStep");
 
+    StatsFn stats = (StatsFn)dlsym(lib, "bench_fmu_stats");  /* PIGA_stats.so only */
+    long cv[4] = {-1, -1, -1, -1};
+
     /* Present only when malloc_count.so is preloaded. Self-test: one malloc must count 1. */
     CountFn allocs = (CountFn)dlsym(RTLD_DEFAULT, "bench_malloc_count");
     int counter_ok = 0;
@@ -164,7 +180,12 @@ int main(int argc, char **argv)
 
     const long n = lround(t_end / step);
     const long every = lround(sample_step / step) > 0 ? lround(sample_step / step) : 1;
-    double *samples = malloc((size_t)(n / every + 2) * sizeof(double));
+    /* Only with --alpha-out, and touched up front: pages of a half-filled buffer faulting in
+     * during the run would show up as RSS growth that is not the FMU's. */
+    const size_t n_alloc = alpha_out ? (size_t)(n / every + 2) : 1;
+    double *samples = calloc(n_alloc, sizeof(double));
+    if (samples)
+        memset(samples, 0, n_alloc * sizeof(double));
     long *iv_steps = calloc((size_t)mem_samples, sizeof(long));
     long *iv_rss = calloc((size_t)mem_samples, sizeof(long));
     double *iv_wall = calloc((size_t)mem_samples, sizeof(double));
@@ -183,8 +204,11 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    const fmi2ValueReference in_vr[] = {VR_a_x0, VR_omega_x0, VR_omega_y0, VR_omega_z0};
-    const fmi2Real in_val[] = {ax, omega[0], omega[1], omega[2]};
+    const fmi2ValueReference in_vr[] = {VR_a_x0, VR_omega_x0, VR_omega_y0, VR_omega_z0,
+                                        VR_domega_y0};
+    fmi2Real in_val[] = {ax, omega[0], omega[1], omega[2], 0.0};
+    const size_t n_in = sine_amp != 0.0 ? 5 : 4;  /* constant inputs: as the fmpy loop */
+    const double w_sine = 2.0 * M_PI * sine_freq;
     const fmi2ValueReference out_vr[] = {VR_alpha, VR_alpha_dot, VR_beta, VR_beta_dot,
                                          VR_M_D, VR_V_ind, VR_a_ind};
     fmi2Real out[7];
@@ -202,11 +226,15 @@ int main(int argc, char **argv)
     for (long k = 0; k <= n; k++) {
         const double tk = (double)k * step;  /* as fmpy's loop: np.arange(n + 1) * step */
         unsigned long long b0 = allocs ? allocs() : 0;
-        CHECK(F.set_real(c, in_vr, 4, in_val));
+        if (n_in == 5) {
+            in_val[2] = omega[1] + sine_amp * sin(w_sine * tk);
+            in_val[4] = sine_amp * w_sine * cos(w_sine * tk);
+        }
+        CHECK(F.set_real(c, in_vr, n_in, in_val));
         CHECK(F.get_real(c, out_vr, 7, out));
         unsigned long long b1 = allocs ? allocs() : 0;
         malloc_setget += b1 - b0;
-        if (k % every == 0)
+        if (alpha_out && k % every == 0)
             samples[n_samples++] = out[0];
         if (k < n) {
             CHECK(F.do_step(c, tk, step, fmi2True));
@@ -217,17 +245,18 @@ int main(int argc, char **argv)
             const double t_now = now();
             iv_steps[iv] = k;
             iv_wall[iv] = t_now - t_iv;
-            iv_rss[iv] = vm_rss_kb();  /* fopen allocates: outside the counted windows */
+            iv_rss[iv] = proc_status_kb("VmRSS:");  /* fopen allocates: outside the counted windows */
             t_iv = now();
             iv++;
         }
     }
     CHECK(F.terminate(c));
     const double wall = now() - t0;
+    if (stats)
+        stats(c, cv);
     F.free_instance(c);
 
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
+    const long vmhwm = proc_status_kb("VmHWM:");
     if (alpha_out) {
         FILE *f = fopen(alpha_out, "w");
         if (!f) {
@@ -239,14 +268,16 @@ int main(int argc, char **argv)
         fclose(f);
     }
     printf("{\"program\": \"bench_driver\", \"t_end\": %.17g, \"step\": %g, \"rtol\": %g, "
-           "\"n_steps\": %ld, \"wall_s\": %.9f, \"per_step_us\": %.6f, "
-           "\"instantiate_s\": %.9f, \"alpha_end\": %.17g, \"maxrss_kb\": %ld, "
+           "\"n_steps\": %ld, \"sine_amp\": %g, \"wall_s\": %.9f, \"per_step_us\": %.6f, "
+           "\"instantiate_s\": %.9f, \"alpha_end\": %.17g, \"vmhwm_kb\": %ld, "
            "\"malloc_counter\": %s, \"malloc_instantiate\": %lld, \"malloc_init\": %lld, "
-           "\"malloc_dostep\": %lld, \"malloc_setget\": %lld, \"intervals\": [",
-           t_end, step, rtol, n, wall, 1e6 * wall / (double)n, inst_s, out[0], ru.ru_maxrss,
+           "\"malloc_dostep\": %lld, \"malloc_setget\": %lld, \"cvode_steps\": %ld, \"cvode_rhs_evals\": %ld, "
+           "\"cvode_jac_evals\": %ld, \"cvode_reinits\": %ld, \"intervals\": [",
+           t_end, step, rtol, n, sine_amp, wall, 1e6 * wall / (double)n, inst_s, out[0], vmhwm,
            !allocs ? "\"absent\"" : counter_ok ? "\"ok\"" : "\"broken\"",
            allocs ? (long long)malloc_instantiate : -1LL, allocs ? (long long)malloc_init : -1LL,
-           allocs ? (long long)malloc_dostep : -1LL, allocs ? (long long)malloc_setget : -1LL);
+           allocs ? (long long)malloc_dostep : -1LL, allocs ? (long long)malloc_setget : -1LL,
+           cv[0], cv[1], cv[2], cv[3]);
     for (long i = 0; i < iv; i++)
         printf("%s[%ld, %ld, %.9f]", i ? ", " : "", iv_steps[i], iv_rss[i], iv_wall[i]);
     printf("]}\n");

@@ -1,0 +1,690 @@
+"""Performance benchmark of the PIGA FMU (a benchmark, not a test: it never fails on a
+target, it reports them). One process, everything on the same scenario:
+
+    a_x0 = 9.81 m/s2, omega_x0 = omega_y0 = omega_z0 = 2 rad/s constant, servo on, default
+    parameters (modelDescription.xml start values), zero initial state, rtol 1e-8,
+    atol = rtol * (1, 1, 1e-3, 1e-2, 1e-4, 1e-3), 100 s simulated (10 s with --quick)
+
+Measured side by side:
+  (a) the FMU through fmpy (scripts/piga_fmu.py's FMU2Slave loop), steps 1e-2, 1e-3, 1e-4 s
+  (b) the FMU through a C master (scripts/bench/bench_driver.c, dlopen, no Python)
+  (c) the reference Python model (scripts/reference_model.py) with scipy solve_ivp, LSODA
+      and BDF, rtol tuned until its error matches the FMU's at the 1e-3 s step
+  (d) bare CVODE on the same right-hand side (scripts/bench/bare_cvode.c, model.c + servo.c
+      compiled directly), CV_NORMAL to each output, and with CVodeSetStopTime per output
+Accuracy of each: max |alpha - alpha_ref| on the 1e-2 s grid, alpha_ref = bare CVODE at
+rtol 1e-12. Then: cost vs simulated time, per-step cost and RSS over 1e7 steps, malloc calls
+inside doStep (LD_PRELOAD interposer), a callgrind profile, and solver experiments.
+
+    .venv/bin/python scripts/bench.py            # full run (~3-5 min on 2 cores)
+    .venv/bin/python scripts/bench.py --quick    # 10 s simulated, 1 repetition (~30 s)
+
+The FMU is snapshotted from build/PIGA.fmu into build/bench/ first (run `make fmu` before,
+or pass --make), and the C programs are compiled from the snapshot's own sources/ (the exact
+model.c/servo.c of the benchmarked binary). Results also go to build/bench/results.json.
+"""
+import argparse
+import hashlib
+import json
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+import zipfile
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+import reference_model as rm  # noqa: E402
+from piga_fmu import PigaFmu, simulate  # noqa: E402
+
+BUILD = os.path.join(REPO, "build")
+OUT = os.path.join(BUILD, "bench")
+SNAP_FMU = os.path.join(OUT, "PIGA.fmu")
+SNAP_DIR = os.path.join(OUT, "fmu")
+SNAP_SO = os.path.join(SNAP_DIR, "binaries", "linux64", "PIGA.so")
+SNAP_SRC = os.path.join(SNAP_DIR, "sources")
+DRIVER = os.path.join(OUT, "bench_driver")
+BARE = os.path.join(OUT, "bare_cvode")
+SHIM = os.path.join(OUT, "malloc_count.so")
+STATS_SO = os.path.join(OUT, "PIGA_stats.so")   # instrumented rebuild: CVODE counters only
+SUNDIALS = ["-Wl,-Bstatic", "-lsundials_cvode", "-lsundials_sunlinsoldense",
+            "-lsundials_sunmatrixdense", "-lsundials_nvecserial", "-Wl,-Bdynamic"]
+
+AX, OMEGA = 9.81, (2.0, 2.0, 2.0)
+INPUTS = {"a_x0": AX, "omega_x0": OMEGA[0], "omega_y0": OMEGA[1], "omega_z0": OMEGA[2]}
+RTOL = 1e-8
+NOMINAL = np.array([1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3])   # as STATE_NOMINAL in fmi2_api.c
+STEPS = (1e-2, 1e-3, 1e-4)
+SAMPLE = 1e-2                 # accuracy grid
+REF_RTOL = 1e-12
+SCIPY_LADDER = (1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12)
+SCIPY_MATCH = 1.5             # scipy error may be up to this factor above the FMU's
+T0 = time.perf_counter()
+
+
+def log(msg):
+    print(f"[{time.perf_counter() - T0:6.1f} s] {msg}", flush=True)
+
+
+def load():
+    return "%.2f" % os.getloadavg()[0]
+
+
+def run(cmd, env=None):
+    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if r.returncode != 0:
+        raise SystemExit(f"command failed ({r.returncode}): {' '.join(cmd)}\n{r.stderr}")
+    return r
+
+
+def run_json(cmd, env=None):
+    return json.loads(run(cmd, env).stdout.strip().splitlines()[-1])
+
+
+def median(xs):
+    return statistics.median(xs)
+
+
+# --- preparation --------------------------------------------------------------------------
+def prepare(make):
+    if make:
+        log("make fmu")
+        run(["make", "-s", "-C", REPO, "fmu"])
+    src = os.path.join(BUILD, "PIGA.fmu")
+    if not os.path.exists(src):
+        raise SystemExit("build/PIGA.fmu not found: run `make fmu` first (or pass --make)")
+    os.makedirs(OUT, exist_ok=True)
+    shutil.copyfile(src, SNAP_FMU)  # a snapshot: a rebuild during the run cannot disturb it
+    shutil.rmtree(SNAP_DIR, ignore_errors=True)
+    with zipfile.ZipFile(SNAP_FMU) as z:
+        z.extractall(SNAP_DIR)
+    os.chmod(SNAP_SO, 0o755)
+    with open(SNAP_SO, "rb") as f:
+        so_md5 = hashlib.md5(f.read()).hexdigest()
+    fmi = os.path.join(os.path.dirname(__import__("fmpy").__file__), "c-code")
+    bench_src = os.path.join(HERE, "bench")
+    log(f"snapshot {os.path.relpath(SNAP_FMU, REPO)} (PIGA.so md5 {so_md5[:12]}); compiling "
+        "C programs with gcc -O2")
+    run(["gcc", "-O2", "-std=c11", "-Wall", "-Wextra", f"-I{fmi}", f"-I{SNAP_SRC}", "-o",
+         DRIVER, os.path.join(bench_src, "bench_driver.c"), "-ldl", "-lm"])
+    run(["gcc", "-O2", "-std=c11", "-Wall", "-Wextra", f"-I{SNAP_SRC}", "-o", BARE,
+         os.path.join(bench_src, "bare_cvode.c"), os.path.join(SNAP_SRC, "model.c"),
+         os.path.join(SNAP_SRC, "servo.c")] + SUNDIALS + ["-lm", "-ldl"])
+    run(["gcc", "-O2", "-shared", "-fPIC", "-Wall", "-o", SHIM,
+         os.path.join(bench_src, "malloc_count.c")])
+    # The FMU's own sources plus fmu_stats.c (exports bench_fmu_stats), flags as the Makefile.
+    fmu_c = sorted(os.path.join(SNAP_SRC, f) for f in os.listdir(SNAP_SRC) if f.endswith(".c"))
+    run(["gcc", "-O2", "-std=c11", "-fPIC", "-fvisibility=hidden", "-shared", f"-I{fmi}",
+         f"-I{SNAP_SRC}", "-o", STATS_SO] + fmu_c + [os.path.join(bench_src, "fmu_stats.c"),
+         "-Wl,--no-undefined"] + SUNDIALS + ["-lm"])
+    return so_md5
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def fmu_parameters():
+    """The FMU's parameter start values, for the reference model."""
+    from fmpy import read_model_description
+    md = read_model_description(SNAP_FMU)
+    p = {}
+    for v in md.modelVariables:
+        if v.causality == "parameter" and v.name in rm.PARAMS_DEFAULT:
+            p[v.name] = v.start in ("true", "1", True) if v.type == "Boolean" else float(v.start)
+    return p
+
+
+# --- runners: each returns a dict with wall_s and alpha (on the 1e-2 s grid) ---------------
+def alpha_file(tag):
+    return os.path.join(OUT, f"alpha_{tag}.txt")
+
+
+def c_driver(step, t_end, extra=(), env=None, tag=None, so=SNAP_SO):
+    cmd = [DRIVER, "--so", so, "--step", repr(step), "--tend", repr(t_end),
+           "--rtol", repr(RTOL), "--ax", repr(AX), "--omega", ",".join(map(repr, OMEGA)),
+           "--sample-step", repr(SAMPLE)] + list(extra)
+    if tag:
+        cmd += ["--alpha-out", alpha_file(tag)]
+    r = run_json(cmd, env)
+    if tag:
+        r["alpha"] = np.loadtxt(alpha_file(tag))
+    return r
+
+
+def bare(out_step, t_end, mode, rtol=RTOL, extra=(), env=None, tag=None):
+    cmd = [BARE, "--mode", mode, "--out-step", repr(out_step), "--tend", repr(t_end),
+           "--rtol", repr(rtol), "--ax", repr(AX), "--omega", ",".join(map(repr, OMEGA)),
+           "--sample-step", repr(max(SAMPLE, out_step))] + list(extra)
+    if tag:
+        cmd += ["--alpha-out", alpha_file(tag)]
+    r = run_json(cmd, env)
+    if tag:
+        r["alpha"] = np.loadtxt(alpha_file(tag))
+    return r
+
+
+def fmpy_run(fmu, step, t_end):
+    slave = fmu.instantiate()
+    try:
+        t0 = time.perf_counter()
+        res = simulate(fmu, t_end, step=step, inputs=INPUTS, rtol=RTOL, outputs=("alpha",),
+                       instance=slave)
+        wall = time.perf_counter() - t0
+    finally:
+        slave.freeInstance()
+    every = int(round(SAMPLE / step))
+    return {"wall_s": wall, "alpha": res["alpha"][::every]}
+
+
+def scipy_run(method, rtol, t_end, params, step=1e-3):
+    from scipy.integrate import solve_ivp
+    inputs = rm.constant_inputs(a0=(AX, 0.0, 0.0), w0=OMEGA)
+    n = int(round(t_end / step))
+    t_eval = np.arange(n + 1) * step
+    p = rm._p(params)
+    t0 = time.perf_counter()
+    sol = solve_ivp(rm.rhs, (0.0, t_end), np.zeros(6), method=method, t_eval=t_eval,
+                    rtol=rtol, atol=rtol * NOMINAL, args=(p, inputs))
+    wall = time.perf_counter() - t0
+    if not sol.success:
+        raise SystemExit(f"solve_ivp {method} failed: {sol.message}")
+    every = int(round(SAMPLE / step))
+    return {"wall_s": wall, "alpha": sol.y[0][::every], "rhs_evals": int(sol.nfev),
+            "jac_evals": int(sol.njev), "rtol": rtol}
+
+
+def scipy_cosim(method, rtol, t_end, params, step=1e-3):
+    """The reference model used the way a master uses the FMU: one solve_ivp per
+    communication step, restarted from the previous end state."""
+    from scipy.integrate import solve_ivp
+    inputs = rm.constant_inputs(a0=(AX, 0.0, 0.0), w0=OMEGA)
+    p = rm._p(params)
+    y = np.zeros(6)
+    n = int(round(t_end / step))
+    nfev = 0
+    t0 = time.perf_counter()
+    for k in range(n):
+        sol = solve_ivp(rm.rhs, (k * step, (k + 1) * step), y, method=method, rtol=rtol,
+                        atol=rtol * NOMINAL, args=(p, inputs))
+        y = sol.y[:, -1]
+        nfev += sol.nfev
+    return {"wall_s": time.perf_counter() - t0, "rhs_evals": nfev, "n": n}
+
+
+def interleaved(fns, reps):
+    """Run the measurements of fns (name -> fn) round-robin, reps times each, so that a
+    change of machine load during the run hits all of them alike; median wall time."""
+    runs = {k: [] for k in fns}
+    for i in range(reps):
+        for k, fn in fns.items():
+            runs[k].append(fn())
+        log("  rep %d/%d: %s (load %s)" % (i + 1, reps, ", ".join(
+            f"{k} {v[-1]['wall_s']:.4f} s" for k, v in runs.items()), load()))
+    out = {}
+    for k, v in runs.items():
+        out[k] = dict(v[-1])
+        out[k]["walls"] = [r["wall_s"] for r in v]
+        out[k]["wall_s"] = median(out[k]["walls"])
+    return out
+
+
+def repeat(fn, reps, what):
+    runs = []
+    for i in range(reps):
+        runs.append(fn())
+        log(f"  {what}: rep {i + 1}/{reps} {runs[-1]['wall_s']:.4f} s (load {load()})")
+    best = dict(runs[-1])
+    best["walls"] = [r["wall_s"] for r in runs]
+    best["wall_s"] = median(best["walls"])
+    return best
+
+
+def max_err(alpha, ref):
+    n = min(len(alpha), len(ref))
+    if len(alpha) != len(ref):
+        log(f"  warning: {len(alpha)} vs {len(ref)} accuracy samples")
+    return float(np.max(np.abs(np.asarray(alpha[:n]) - ref[:n])))
+
+
+# --- callgrind -----------------------------------------------------------------------------
+LINE = re.compile(r"^\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(<|\*|>)?\s*(.*?)(?:\s+\(([\d,]+)x\))?"
+                  r"(?:\s+\[(.*)\])?\s*$")
+
+
+def fname(s):
+    return s.split(":", 1)[1] if ":" in s else s
+
+
+def callgrind(cmd, tag):
+    """Run cmd under callgrind; returns self and inclusive Ir per function and call counts."""
+    out = os.path.join(OUT, f"callgrind.{tag}.out")
+    run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}"] + cmd)
+    def annotate(*opts):
+        return run(["callgrind_annotate", "--threshold=100"] + list(opts) + [out]).stdout
+    self_ir, incl_ir, calls = {}, {}, {}
+    total = 0
+    for text, table in ((annotate(), self_ir), (annotate("--inclusive=yes"), incl_ir)):
+        for line in text.splitlines():
+            if "PROGRAM TOTALS" in line:
+                total = int(line.split()[0].replace(",", ""))
+                continue
+            m = LINE.match(line)
+            if m and not m.group(2) and m.group(3):
+                name = fname(m.group(3))
+                table[name] = table.get(name, 0) + int(m.group(1).replace(",", ""))
+    pending = 0
+    for line in annotate("--tree=caller").splitlines():
+        m = LINE.match(line)
+        if not m:
+            pending = 0
+            continue
+        if m.group(2) == "<" and m.group(4):
+            pending += int(m.group(4).replace(",", ""))
+        elif m.group(2) == "*":
+            name = fname(m.group(3))
+            calls[name] = calls.get(name, 0) + pending
+            pending = 0
+    return {"total": total, "self": self_ir, "incl": incl_ir, "calls": calls, "file": out}
+
+
+# --- main ----------------------------------------------------------------------------------
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="10 s simulated, 1 repetition")
+    ap.add_argument("--reps", type=int, default=None, help="repetitions (default 3; C 5)")
+    ap.add_argument("--make", action="store_true", help="run `make fmu` first")
+    ap.add_argument("--no-profile", action="store_true", help="skip the valgrind parts")
+    ap.add_argument("--json", default=os.path.join(OUT, "results.json"))
+    args = ap.parse_args()
+    quick = args.quick
+    t_end = 10.0 if quick else 100.0
+    reps = args.reps or (1 if quick else 3)
+    c_reps = args.reps or (1 if quick else 5)
+    have_valgrind = shutil.which("valgrind") and shutil.which("callgrind_annotate")
+    profile = not args.no_profile and have_valgrind
+
+    log(f"piga-fmu benchmark: {t_end:g} s simulated, {reps} repetitions ({c_reps} for C), "
+        f"{os.cpu_count()} CPUs ({cpu_model()}), load {load()}")
+    so_md5 = prepare(args.make)
+    params = fmu_parameters()
+    R = {"t_end": t_end, "reps": reps, "c_reps": c_reps, "so_md5": so_md5,
+         "cpu": cpu_model(), "ncpu": os.cpu_count(),
+         "load_start": os.getloadavg()[0]}
+
+    # Reference, and its own uncertainty (one decade tighter).
+    log(f"reference: bare CVODE rtol {REF_RTOL:g}")
+    ref = bare(SAMPLE, t_end, "normal", rtol=REF_RTOL, tag="ref")
+    ref13 = bare(SAMPLE, t_end, "normal", rtol=REF_RTOL / 10, tag="ref13")
+    alpha_ref = ref["alpha"]
+    R["ref"] = {"steps": ref["steps"], "floor": max_err(ref13["alpha"], alpha_ref)}
+    log(f"  reference floor |ref(1e-12) - ref(1e-13)| = {R['ref']['floor']:.2e} rad")
+
+    rows = []   # the table
+
+    def row(name, step, r, kind, steps=None, rhs=None, n_calls=None):
+        n_calls = n_calls or int(round(t_end / step))
+        e = max_err(r["alpha"], alpha_ref) if "alpha" in r else None
+        rows.append({"name": name, "step": step, "wall_s": r["wall_s"],
+                     "walls": r.get("walls", [r["wall_s"]]), "rtf": t_end / r["wall_s"],
+                     "steps": steps, "rhs": rhs, "per_call_us": 1e6 * r["wall_s"] / n_calls,
+                     "err": e, "kind": kind, "rtol": r.get("rtol", RTOL)})
+        return rows[-1]
+
+    # (b) the C driver and (d) bare CVODE with the stop time, on each grid.
+    drv, bst = {}, {}
+    for h in STEPS:
+        log(f"(b) C driver and (d) bare CVODE with CVodeSetStopTime, step {h:g}, interleaved"
+            + (", and (d) bare CVODE CV_NORMAL" if h == 1e-3 else ""))
+        fns = {"driver": lambda: c_driver(h, t_end, tag=f"drv_{h:g}"),
+               "bare stoptime": lambda: bare(h, t_end, "stoptime", tag=f"bst_{h:g}")}
+        if h == 1e-3:
+            fns["bare normal"] = lambda: bare(1e-3, t_end, "normal", tag="bnorm")
+        res = interleaved(fns, c_reps)
+        drv[h], bst[h] = res["driver"], res["bare stoptime"]
+        if h == 1e-3:
+            bnorm = res["bare normal"]
+
+    log("FMU's own CVODE counters (instrumented rebuild PIGA_stats.so, one run per step)")
+    cnt = {}
+    for h in STEPS:
+        r = c_driver(h, t_end, tag=f"cnt_{h:g}", so=STATS_SO)
+        cnt[h] = {"steps": r["cvode_steps"], "rhs": r["cvode_rhs_evals"] + 6 * r["cvode_jac_evals"],
+                  "jac": r["cvode_jac_evals"], "reinits": r["cvode_reinits"],
+                  "same_as_fmu": bool(np.array_equal(r["alpha"], drv[h]["alpha"])),
+                  "same_as_bare": bool(np.array_equal(drv[h]["alpha"], bst[h]["alpha"]))}
+        log(f"  step {h:g}: {cnt[h]['steps']} steps, {cnt[h]['rhs']} RHS (incl. 6 per DQ "
+            f"Jacobian), {cnt[h]['reinits']} CVodeReInit; output identical to PIGA.so: "
+            f"{cnt[h]['same_as_fmu']}, FMU output identical to bare stop-time run: "
+            f"{cnt[h]['same_as_bare']}")
+    R["fmu_counts"] = {f"{h:g}": v for h, v in cnt.items()}
+
+    fmu_err_1e3 = max_err(drv[1e-3]["alpha"], alpha_ref)
+    log(f"  FMU error at 1e-3: {fmu_err_1e3:.2e} rad; tuning bare CV_NORMAL to it")
+    bnorm_eq = None
+    for rt in (3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12):
+        r = bare(1e-3, t_end, "normal", rtol=rt, tag="bnorm_eq")
+        e = max_err(r["alpha"], alpha_ref)
+        log(f"  bare normal rtol {rt:g}: error {e:.2e}")
+        if e <= SCIPY_MATCH * fmu_err_1e3:
+            bnorm_eq = repeat(lambda: bare(1e-3, t_end, "normal", rtol=rt, tag="bnorm_eq"),
+                              c_reps, f"bare normal rtol {rt:g}")
+            bnorm_eq["rtol"] = rt
+            break
+
+    # (a) fmpy.
+    fmu = PigaFmu(SNAP_FMU)
+    fm = {}
+    try:
+        for h in STEPS:
+            log(f"(a) fmpy FMU2Slave loop, step {h:g}")
+            fm[h] = repeat(lambda: fmpy_run(fmu, h, t_end), reps, f"fmpy {h:g}")
+    finally:
+        fmu.close()
+
+    # (c) scipy, tolerance tuned to the FMU's error at the 1e-3 step.
+    sp = {}
+    for method in ("LSODA", "BDF"):
+        log(f"(c) scipy solve_ivp {method}: tuning rtol to error <= {SCIPY_MATCH:g} x "
+            f"{fmu_err_1e3:.2e}")
+        chosen = None
+        for rt in SCIPY_LADDER:
+            r = scipy_run(method, rt, t_end, params)
+            e = max_err(r["alpha"], alpha_ref)
+            log(f"  {method} rtol {rt:g}: {r['wall_s']:.2f} s, error {e:.2e}")
+            if e <= SCIPY_MATCH * fmu_err_1e3:
+                chosen = (rt, r)
+                break
+        if chosen is None:
+            chosen = (rt, r)
+            log(f"  {method}: no rung reached the FMU's accuracy; using the tightest")
+        rt, first = chosen
+        runs = [first] + [scipy_run(method, rt, t_end, params) for _ in range(reps - 1)]
+        for i, r in enumerate(runs[1:]):
+            log(f"  {method} rtol {rt:g}: rep {i + 2}/{reps} {r['wall_s']:.2f} s")
+        best = dict(first)
+        best["walls"] = [r["wall_s"] for r in runs]
+        best["wall_s"] = median(best["walls"])
+        sp[method] = best
+    cos_T = 0.2 if quick else 1.0
+    log(f"(c') scipy LSODA restarted every 1e-3 step (co-simulation style), {cos_T:g} s")
+    cos = scipy_cosim("LSODA", sp["LSODA"]["rtol"], cos_T, params)
+
+    for h in STEPS:
+        row("FMU via fmpy", h, {**fm[h], "alpha": fm[h]["alpha"]}, "fmpy")
+    for h in STEPS:
+        row("FMU via C driver", h, drv[h], "drv", steps=cnt[h]["steps"], rhs=cnt[h]["rhs"])
+    for m in ("LSODA", "BDF"):
+        row(f"scipy {m} rtol {sp[m]['rtol']:g}", 1e-3, sp[m], "scipy", steps=None,
+            rhs=sp[m]["rhs_evals"])
+    row("bare CVODE CV_NORMAL", 1e-3, bnorm, "bnorm", steps=bnorm["steps"],
+        rhs=bnorm["rhs_evals"] + bnorm["rhs_evals_jac"])
+    if bnorm_eq:
+        row(f"bare CVODE CV_NORMAL rtol {bnorm_eq['rtol']:g}", 1e-3, bnorm_eq, "bnorm_eq",
+            steps=bnorm_eq["steps"], rhs=bnorm_eq["rhs_evals"] + bnorm_eq["rhs_evals_jac"])
+    for h in STEPS:
+        b = bst[h]
+        row("bare CVODE + SetStopTime", h, b, "bst", steps=b["steps"],
+            rhs=b["rhs_evals"] + b["rhs_evals_jac"])
+    R["rows"] = rows
+    R["scipy_cosim"] = {"t_end": cos_T, "wall_s": cos["wall_s"], "rhs_evals": cos["rhs_evals"],
+                        "per_step_us": 1e6 * cos["wall_s"] / cos["n"]}
+    R["fmu_err_1e3"] = fmu_err_1e3
+
+    # Table.
+    print()
+    print(f"Scenario: a_x0 = {AX}, omega = {OMEGA}, servo on, {t_end:g} s, rtol {RTOL:g}; "
+          f"wall = median of {reps} (Python) / {c_reps} (C) runs; error = max |alpha - "
+          f"alpha_ref| on the {SAMPLE:g} s grid (reference floor {R['ref']['floor']:.1e})")
+    hdr = ("run", "step [s]", "wall [s]", "RTF", "CVODE steps", "RHS evals",
+           "us/doStep", "max|dalpha| [rad]")
+    fmt = "{:<34} {:>8} {:>9} {:>9} {:>11} {:>10} {:>10} {:>17}"
+    print(fmt.format(*hdr))
+    print("-" * 115)
+    for r in rows:
+        print(fmt.format(r["name"], f"{r['step']:g}", f"{r['wall_s']:.4f}", f"{r['rtf']:.0f}",
+                         str(r["steps"] if r["steps"] is not None else "-"),
+                         str(r["rhs"] if r["rhs"] is not None else "-"),
+                         f"{r['per_call_us']:.2f}",
+                         f"{r['err']:.2e}" if r["err"] is not None else "-"))
+    print("(FMU steps/RHS: CVODE counters of an instrumented rebuild of the same sources, whose "
+          "output is bit-identical; RHS evals include 6 per difference-quotient Jacobian; "
+          "scipy: us per output point of its 1e-3 t_eval grid)")
+    print(f"scipy LSODA restarted per 1e-3 step ({cos_T:g} s): "
+          f"{R['scipy_cosim']['per_step_us']:.0f} us/step, {cos['rhs_evals']} RHS evals")
+
+    d3 = drv[1e-3]["wall_s"]
+    ratios = {
+        "drv_over_lsoda": d3 / sp["LSODA"]["wall_s"],
+        "drv_over_bdf": d3 / sp["BDF"]["wall_s"],
+        "drv_over_bare_stoptime": {f"{h:g}": drv[h]["wall_s"] / bst[h]["wall_s"]
+                                   for h in STEPS},
+        "drv_over_bare_normal": d3 / bnorm["wall_s"],
+        "drv_over_bare_normal_equal_acc": d3 / bnorm_eq["wall_s"] if bnorm_eq else None,
+        "fmpy_over_drv": {f"{h:g}": fm[h]["wall_s"] / drv[h]["wall_s"] for h in STEPS},
+        "drv_over_scipy_cosim": (1e6 * d3 / (t_end / 1e-3)) / R["scipy_cosim"]["per_step_us"],
+    }
+    R["ratios"] = ratios
+    print()
+    print("Ratios (wall time, step 1e-3 unless noted):")
+    print(f"  FMU-C-driver / scipy LSODA  = {ratios['drv_over_lsoda']:.3f}  "
+          f"(scipy {1 / ratios['drv_over_lsoda']:.1f}x slower; errors "
+          f"{fmu_err_1e3:.1e} vs {max_err(sp['LSODA']['alpha'], alpha_ref):.1e})")
+    print(f"  FMU-C-driver / scipy BDF    = {ratios['drv_over_bdf']:.3f}  "
+          f"(scipy {1 / ratios['drv_over_bdf']:.1f}x slower; errors "
+          f"{fmu_err_1e3:.1e} vs {max_err(sp['BDF']['alpha'], alpha_ref):.1e})")
+    print(f"  FMU-C-driver / scipy LSODA restarted per step = "
+          f"{ratios['drv_over_scipy_cosim']:.4f}")
+    for h in STEPS:
+        print(f"  FMU-C-driver / bare CVODE+SetStopTime, step {h:g} = "
+              f"{ratios['drv_over_bare_stoptime'][f'{h:g}']:.3f}")
+    print(f"  FMU-C-driver / bare CVODE CV_NORMAL (same rtol) = "
+          f"{ratios['drv_over_bare_normal']:.2f}")
+    if bnorm_eq:
+        print(f"  FMU-C-driver / bare CVODE CV_NORMAL (equal accuracy, rtol "
+              f"{bnorm_eq['rtol']:g}) = {ratios['drv_over_bare_normal_equal_acc']:.2f}")
+    for h in STEPS:
+        print(f"  fmpy / C driver, step {h:g} = {ratios['fmpy_over_drv'][f'{h:g}']:.2f}")
+
+    # Scaling with simulated time.
+    print()
+    spans = (1.0, 10.0) if quick else (1.0, 10.0, 100.0, 1000.0)
+    log("scaling: C driver at 1e-3 over " + ", ".join(f"{s:g}" for s in spans) + " s")
+    scaling = []
+    for T in spans:
+        r = repeat(lambda: c_driver(1e-3, T), c_reps if T < 1000 else max(1, reps), f"{T:g} s")
+        scaling.append({"t_end": T, "wall_s": r["wall_s"], "per_step_us": 1e6 * r["wall_s"]
+                        / round(T / 1e-3), "rtf": T / r["wall_s"]})
+    R["scaling"] = scaling
+    print("simulated [s]   wall [s]   us/doStep   RTF")
+    for s in scaling:
+        print(f"{s['t_end']:>13g} {s['wall_s']:>10.4f} {s['per_step_us']:>11.3f} "
+              f"{s['rtf']:>7.0f}")
+
+    # Memory and per-step cost over a long run.
+    n_long = 100000 if quick else 10_000_000
+    T_long = n_long * 1e-4
+    log(f"long run: {n_long:g} steps at 1e-4 s ({T_long:g} s simulated), VmRSS sampled 20x")
+    lr = c_driver(1e-4, T_long, extra=["--mem-samples", "20"])
+    iv = lr["intervals"]
+    prev = 0
+    per = []
+    for k, rss, w in iv:
+        per.append(1e6 * w / (k - prev))
+        prev = k
+    R["long"] = {"n_steps": lr["n_steps"], "wall_s": lr["wall_s"], "vmhwm_kb": lr["vmhwm_kb"],
+                 "rss_kb": [x[1] for x in iv], "per_step_us": per}
+    print(f"{lr['n_steps']} steps in {lr['wall_s']:.1f} s ({lr['per_step_us']:.3f} us/doStep); "
+          f"VmRSS [kB] at 5 %, 50 %, 100 %: {iv[0][1]}, {iv[len(iv) // 2][1]}, {iv[-1][1]}; "
+          f"growth after the first slice {iv[-1][1] - iv[0][1]} kB; peak RSS (VmHWM) "
+          f"{lr['vmhwm_kb']} kB")
+    print(f"per-slice cost [us/doStep]: min {min(per):.3f}, median {median(per):.3f}, "
+          f"max {max(per):.3f} (first slice includes the start-up transient)")
+
+    # Allocation calls.
+    env = dict(os.environ, LD_PRELOAD=SHIM)
+    log("malloc counting (LD_PRELOAD interposer)")
+    mc = c_driver(1e-3, t_end, env=env)
+    mc_sine = c_driver(1e-3, min(t_end, 10.0), env=env, extra=["--sine", "0.5,1"])
+    cnt_sine = c_driver(1e-3, min(t_end, 10.0), so=STATS_SO, extra=["--sine", "0.5,1"])
+    mb = bare(1e-3, t_end, "stoptime", env=env)
+    mbu = bare(1e-3, t_end, "stoptime", env=env, extra=["--jac", "userdq"])
+    R["malloc"] = {"counter": mc["malloc_counter"], "instantiate": mc["malloc_instantiate"],
+                   "init": mc["malloc_init"], "dostep": mc["malloc_dostep"],
+                   "setget": mc["malloc_setget"], "n_steps": mc["n_steps"],
+                   "dostep_sine": mc_sine["malloc_dostep"], "n_steps_sine": mc_sine["n_steps"],
+                   "sine_per_step_us": mc_sine["per_step_us"],
+                   "sine_steps": cnt_sine["cvode_steps"], "sine_reinits": cnt_sine["cvode_reinits"],
+                   "sine_rhs": cnt_sine["cvode_rhs_evals"] + 6 * cnt_sine["cvode_jac_evals"],
+                   "bare_jac_evals": mb["jac_evals"], "bare_malloc": mb["malloc_in_cvode"],
+                   "bare_userdq_malloc": mbu["malloc_in_cvode"],
+                   "userdq_same_result": mb["alpha_end"] == mbu["alpha_end"]}
+    m = R["malloc"]
+    print(f"interposer self-test: {m['counter']}; fmi2Instantiate {m['instantiate']} calls, "
+          f"initialization {m['init']}, SetReal/GetReal {m['setget']}, fmi2DoStep "
+          f"{m['dostep']} over {m['n_steps']} steps ({m['dostep'] / m['n_steps']:.3f}/step)")
+    print(f"  time-varying input (--sine, re-init every step): {m['dostep_sine']} over "
+          f"{m['n_steps_sine']} steps, {m['sine_per_step_us']:.1f} us/doStep, "
+          f"{m['sine_reinits']} CVodeReInit, {m['sine_steps'] / m['n_steps_sine']:.2f} CVODE steps "
+          f"and {m['sine_rhs'] / m['n_steps_sine']:.1f} RHS evals per doStep")
+    print(f"  bare CVODE + stop time: {m['bare_malloc']} in CVode() for {m['bare_jac_evals']} "
+          f"Jacobian evaluations; with a user DQ Jacobian: {m['bare_userdq_malloc']} "
+          f"(result bit-identical: {m['userdq_same_result']})")
+
+    # Solver experiments on bare CVODE with the FMU's stop-time pattern.
+    log("solver experiments (bare CVODE, stop time every 1e-3)")
+    exps = {}
+    variants = {"as FMU": [], "user DQ Jacobian": ["--jac", "userdq"],
+                "fused vector ops": ["--fused", "1"],
+                "LSetupFrequency 100": ["--lsetup-freq", "100"],
+                "re-init every output": ["--reinit", "1"]}
+    T_reinit = min(t_end, 10.0)
+    res = interleaved({name: (lambda extra=extra, name=name: bare(
+        1e-3, T_reinit if "re-init" in name else t_end, "stoptime", extra=extra,
+        tag="exp_" + name.replace(" ", "_"))) for name, extra in variants.items()}, c_reps)
+    for name, r in res.items():
+        T = T_reinit if "re-init" in name else t_end
+        exps[name] = {"t_end": T, "wall_s": r["wall_s"], "steps": r["steps"],
+                      "rhs": r["rhs_evals"] + r["rhs_evals_jac"], "jac_evals": r["jac_evals"],
+                      "setups": r["lin_setups"], "per_out_us": 1e6 * r["wall_s"] / (T / 1e-3),
+                      "err": max_err(r["alpha"], alpha_ref[:len(r["alpha"])])}
+    R["experiments"] = exps
+    print(f"{'variant':<24} {'T [s]':>6} {'wall [s]':>9} {'us/output':>10} {'steps':>8} "
+          f"{'RHS':>8} {'Jac':>6} {'setups':>7} {'max|dalpha|':>12}")
+    for k, e in exps.items():
+        print(f"{k:<24} {e['t_end']:>6g} {e['wall_s']:>9.4f} {e['per_out_us']:>10.2f} "
+              f"{e['steps']:>8} {e['rhs']:>8} {e['jac_evals']:>6} {e['setups']:>7} "
+              f"{e['err']:>12.2e}")
+
+    # Profile.
+    if profile:
+        T_prof = 2.0 if quick else 10.0
+        log(f"callgrind: C driver, bare stop-time and bare CV_NORMAL, {T_prof:g} s at 1e-3")
+        common = ["--tend", repr(T_prof), "--rtol", repr(RTOL)]
+        cg = callgrind([DRIVER, "--so", SNAP_SO, "--step", "1e-3", "--mem-samples", "1"]
+                       + common, "driver")
+        cgs = callgrind([BARE, "--mode", "stoptime", "--out-step", "1e-3"] + common, "bare_st")
+        cgn = callgrind([BARE, "--mode", "normal", "--out-step", "1e-3"] + common, "bare_nm")
+        inc, c = cg["incl"], cg["calls"]
+        fmi_ir = sum(inc.get(f, 0) for f in ("fmi2DoStep", "fmi2SetReal", "fmi2GetReal"))
+        n_prof = int(round(T_prof / 1e-3))
+        top_self = sorted(cg["self"].items(), key=lambda kv: -kv[1])[:15]
+        prof = {
+            "t_end": T_prof, "n_steps": n_prof, "total_ir": cg["total"],
+            "fmi_ir_per_step": fmi_ir / n_prof,
+            "bare_st_ir_per_step": cgs["incl"].get("CVode", 0) / n_prof,
+            "bare_nm_ir_per_step": cgn["incl"].get("CVode", 0) / n_prof,
+            "top_self": [(k, v, 100.0 * v / fmi_ir) for k, v in top_self],
+            "share": {k: 100.0 * inc.get(k, 0) / fmi_ir for k in
+                      ("solver_advance", "CVode", "cvStep", "cvNls", "cvLsSetup",
+                       "cvLsDenseDQJac", "cvode_rhs", "piga_derivatives", "cvPredict",
+                       "cvCompleteStep", "cvRescale", "CVodeGetDky", "fmi2SetReal",
+                       "fmi2GetReal", "SUNRpowerR")},
+            "calls": {k: c.get(k, 0) for k in
+                      ("fmi2DoStep", "CVode", "cvStep", "CVodeReInit", "cvode_rhs",
+                       "cvLsDenseDQJac", "cvLsSetup", "SUNLinSolSetup_Dense",
+                       "N_VCloneEmpty_Serial", "cvHin")},
+        }
+        prof["fmi_layer_share"] = 100.0 * (fmi_ir - inc.get("solver_advance", 0)) / fmi_ir
+        # The changing-input path: CVodeReInit in every doStep.
+        T_sine = 0.5 if quick else 2.0
+        cgv = callgrind([DRIVER, "--so", SNAP_SO, "--step", "1e-3", "--mem-samples", "1",
+                         "--sine", "0.5,1", "--tend", repr(T_sine), "--rtol", repr(RTOL)],
+                        "driver_sine")
+        incv = cgv["incl"]
+        fmi_v = sum(incv.get(f, 0) for f in ("fmi2DoStep", "fmi2SetReal", "fmi2GetReal"))
+        n_v = int(round(T_sine / 1e-3))
+        prof["sine"] = {
+            "t_end": T_sine, "ir_per_step": fmi_v / n_v,
+            "share": {k: 100.0 * incv.get(k, 0) / fmi_v for k in
+                      ("CVodeReInit", "cvHin", "cvStep", "cvLsSetup", "cvLsDenseDQJac",
+                       "cvode_rhs", "piga_rate_jump", "malloc", "free")},
+            "calls": {k: cgv["calls"].get(k, 0) for k in
+                      ("fmi2DoStep", "CVodeReInit", "cvHin", "cvStep", "cvode_rhs",
+                       "cvLsDenseDQJac", "piga_rate_jump")}}
+        R["profile"] = prof
+        print(f"callgrind, {n_prof} doSteps: Ir per doStep (fmi2DoStep+SetReal+GetReal) "
+              f"{prof['fmi_ir_per_step']:.0f}; bare CVode with stop time "
+              f"{prof['bare_st_ir_per_step']:.0f}; bare CV_NORMAL "
+              f"{prof['bare_nm_ir_per_step']:.0f} per output")
+        print("call counts: " + ", ".join(f"{k} {v}" for k, v in prof["calls"].items()))
+        print("inclusive share of the FMI calls [%]: " + ", ".join(
+            f"{k} {v:.1f}" for k, v in prof["share"].items()))
+        print(f"FMI layer itself (outside solver_advance): {prof['fmi_layer_share']:.1f} %")
+        print("top self cost:")
+        for k, v, pct in prof["top_self"]:
+            print(f"  {pct:5.1f} %  {k}")
+        sv = prof["sine"]
+        print(f"changing inputs (--sine, {sv['t_end']:g} s): Ir per doStep {sv['ir_per_step']:.0f}; "
+              "calls: " + ", ".join(f"{k} {v}" for k, v in sv["calls"].items()))
+        print("  inclusive share [%]: " + ", ".join(f"{k} {v:.1f}" for k, v in
+                                                  sv["share"].items()))
+    else:
+        log("valgrind not available or --no-profile: profile skipped")
+
+    # Targets.
+    tg = {
+        "C driver >= 100x faster than scipy at equal accuracy":
+            (1 / ratios["drv_over_lsoda"] >= 100 and 1 / ratios["drv_over_bdf"] >= 100,
+             f"LSODA {1 / ratios['drv_over_lsoda']:.1f}x, BDF {1 / ratios['drv_over_bdf']:.1f}x"),
+        "C driver within 1.3x of bare CVODE (same stop-time pattern)":
+            (max(ratios["drv_over_bare_stoptime"].values()) <= 1.3,
+             ", ".join(f"{k}: {v:.2f}" for k, v in ratios["drv_over_bare_stoptime"].items())),
+        "C driver within 1.3x of bare CVODE (CV_NORMAL, same rtol)":
+            (ratios["drv_over_bare_normal"] <= 1.3, f"{ratios['drv_over_bare_normal']:.2f}"),
+        "doStep allocates no memory":
+            (m["counter"] == "ok" and m["dostep"] == 0,
+             f"{m['dostep']} calls / {m['n_steps']} steps (constant inputs), "
+             f"{m['dostep_sine']} / {m['n_steps_sine']} (changing inputs)"),
+        "RSS flat over the long run": (iv[-1][1] - iv[0][1] <= 64,
+                                       f"{iv[-1][1] - iv[0][1]} kB growth over "
+                                       f"{lr['n_steps']} steps"),
+    }
+    R["targets"] = {k: {"met": bool(v[0]), "detail": v[1]} for k, v in tg.items()}
+    print()
+    print("Targets:")
+    for k, (ok, detail) in tg.items():
+        print(f"  [{'MET' if ok else 'NOT MET'}] {k}: {detail}")
+    R["load_end"] = os.getloadavg()[0]
+    R["elapsed_s"] = time.perf_counter() - T0
+    with open(args.json, "w") as f:
+        json.dump(R, f, indent=1, default=float)
+    log(f"done in {R['elapsed_s']:.0f} s; results in {os.path.relpath(args.json, REPO)}")
+
+
+if __name__ == "__main__":
+    main()

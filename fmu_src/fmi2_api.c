@@ -446,10 +446,7 @@ static fmi2Status set_values(Instance *inst, const char *function, VariableType 
     }
     for (size_t i = 0; i < nvr; i++) {
         if (type == TYPE_REAL) {
-            const double x = ((const fmi2Real *)value)[i];
-            if (PIGA_VARIABLES[vr[i]].causality == CAUS_INPUT && x != inst->real[vr[i]])
-                inst->solver_restart = 1;
-            inst->real[vr[i]] = x;
+            inst->real[vr[i]] = ((const fmi2Real *)value)[i];  /* fmi2DoStep sees changes */
         } else {
             inst->boolean[vr[i]] = ((const fmi2Boolean *)value)[i] ? fmi2True : fmi2False;
         }
@@ -569,11 +566,13 @@ fmi2Status fmi2CancelStep(fmi2Component c)
 
 /* --- the communication step ------------------------------------------------------------ */
 
-/* Inputs of the step starting at t. The base rate of a step starts from the omega_* inputs;
- * where that differs from the rate the previous step ended with, the base has made a rate
- * jump, i.e. an angular-acceleration impulse, and the gimbal rates jump with it. With this,
- * the first-order hold of a sampled rate stays consistent with its derivative over many
- * steps, not only within one. Returns 0, or -1 if the jump cannot be computed. */
+/* Inputs of the step starting at t, and whether the solver must restart there. The base rate
+ * of a step starts from the omega_* inputs; where that differs from the rate the previous
+ * step ended with, the base has made a rate jump, i.e. an angular-acceleration impulse, and
+ * the gimbal rates jump with it. With this, the first-order hold of a sampled rate stays
+ * consistent with its derivative over many steps, not only within one. Continuous inputs
+ * (constant, or a rate ramp with constant domega_*) need no restart. Returns 0, or -1 if the
+ * jump cannot be computed. */
 static int load_motion(Instance *inst, double t)
 {
     const double *r = inst->real;
@@ -583,7 +582,12 @@ static int load_motion(Instance *inst, double t)
         double jump[3];
         int jumped = 0;
         for (int i = 0; i < 3; i++) {
-            jump[i] = omega_new[i] - (u->omega_k[i] + u->domega[i] * (t - u->t_k));
+            const double omega_end = u->omega_k[i] + u->domega[i] * (t - u->t_k);
+            jump[i] = omega_new[i] - omega_end;
+            /* a master sampling omega(t) = w0 + dw t differs from the hold's extrapolation by
+             * rounding only: no jump, and no solver restart for it */
+            if (fabs(jump[i]) <= 1e-14 * fmax(1.0, fabs(omega_end)))
+                jump[i] = 0.0;
             jumped |= jump[i] != 0.0;
         }
         if (jumped) {
@@ -592,11 +596,18 @@ static int load_motion(Instance *inst, double t)
             inst->solver_restart = 1;
         }
     }
-    u->a[0] = r[VR_a_x0]; u->a[1] = r[VR_a_y0]; u->a[2] = r[VR_a_z0];
+    const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
+    const double domega_new[3] = {r[VR_domega_x0], r[VR_domega_y0], r[VR_domega_z0]};
+    /* A changed specific force or angular acceleration makes the right-hand side jump: CVODE,
+     * which may have stepped past t with the old inputs, restarts from the state at t. */
     for (int i = 0; i < 3; i++)
+        if (a_new[i] != u->a[i] || domega_new[i] != u->domega[i])
+            inst->solver_restart = 1;
+    for (int i = 0; i < 3; i++) {
+        u->a[i] = a_new[i];
         u->omega_k[i] = omega_new[i];
-    u->domega[0] = r[VR_domega_x0]; u->domega[1] = r[VR_domega_y0];
-    u->domega[2] = r[VR_domega_z0];
+        u->domega[i] = domega_new[i];
+    }
     u->t_k = t;
     inst->motion_started = 1;
     return 0;

@@ -1,3 +1,5 @@
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,6 +18,7 @@ struct Solver {
     SUNContext ctx;
     void *cvode;
     N_Vector y, abstol;
+    N_Vector ewt, column;  /* Jacobian work: error weights, a view of one matrix column */
     SUNMatrix jac;
     SUNLinearSolver linsol;
     SolverRhs rhs;
@@ -29,6 +32,39 @@ static int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
 {
     Solver *s = data;
     return s->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), s->user);
+}
+
+/* Difference-quotient dense Jacobian, the same algorithm as CVODE's built-in one (column j
+ * perturbed by max(sqrt(eps) |y_j|, min_inc / ewt_j)), but on storage allocated once, so a
+ * communication step allocates nothing. */
+static int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data,
+                          N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+{
+    Solver *s = data;
+    (void)tmp2;
+    (void)tmp3;
+    sunrealtype h = 0.0;
+    if (CVodeGetErrWeights(s->cvode, s->ewt) != CV_SUCCESS
+        || CVodeGetCurrentStep(s->cvode, &h) != CV_SUCCESS)
+        return -1;
+    double *yd = N_VGetArrayPointer(y);
+    const double *ew = N_VGetArrayPointer(s->ewt);
+    const double fnorm = N_VWrmsNorm(fy, s->ewt);
+    const double min_inc = fnorm != 0.0 ? 1000.0 * fabs(h) * DBL_EPSILON * s->n * fnorm : 1.0;
+    int flag = 0;
+    for (int j = 0; j < s->n && flag == 0; j++) {
+        const double saved = yd[j];
+        const double inc = fmax(sqrt(DBL_EPSILON) * fabs(saved), min_inc / ew[j]);
+        yd[j] = saved + inc;
+        flag = s->rhs(t, yd, N_VGetArrayPointer(tmp1), s->user);
+        yd[j] = saved;
+        if (flag == 0) {
+            N_VSetArrayPointer(SUNDenseMatrix_Column(J, j), s->column);
+            N_VLinearSum(1.0 / inc, tmp1, -1.0 / inc, fy, s->column);
+        }
+    }
+    N_VSetArrayPointer(NULL, s->column);
+    return flag;
 }
 
 static void cvode_error(int code, const char *module, const char *function, char *msg,
@@ -56,7 +92,9 @@ Solver *solver_create(int n, SolverRhs rhs, SolverMessage message, void *user)
     s->cvode = CVodeCreate(CV_BDF, s->ctx);
     s->y = N_VNew_Serial(n, s->ctx);
     s->abstol = N_VNew_Serial(n, s->ctx);
-    if (!s->cvode || !s->y || !s->abstol) {
+    s->ewt = N_VNew_Serial(n, s->ctx);
+    s->column = N_VMake_Serial(n, NULL, s->ctx);
+    if (!s->cvode || !s->y || !s->abstol || !s->ewt || !s->column) {
         solver_free(s);
         return NULL;
     }
@@ -69,6 +107,7 @@ Solver *solver_create(int n, SolverRhs rhs, SolverMessage message, void *user)
         || CVodeSetUserData(s->cvode, s) != CV_SUCCESS
         || CVodeSVtolerances(s->cvode, 1e-8, s->abstol) != CV_SUCCESS
         || CVodeSetLinearSolver(s->cvode, s->linsol, s->jac) != CV_SUCCESS
+        || CVodeSetJacFn(s->cvode, cvode_jacobian) != CV_SUCCESS
         || CVodeSetMaxNumSteps(s->cvode, MAX_INTERNAL_STEPS) != CV_SUCCESS) {
         solver_free(s);
         return NULL;
@@ -90,6 +129,10 @@ void solver_free(Solver *s)
         N_VDestroy(s->y);
     if (s->abstol)
         N_VDestroy(s->abstol);
+    if (s->ewt)
+        N_VDestroy(s->ewt);
+    if (s->column)
+        N_VDestroy(s->column);
     if (s->ctx)
         SUNContext_Free(&s->ctx);
     free(s);
@@ -113,10 +156,12 @@ int solver_reinit(Solver *s, double t0, const double *x0)
 
 int solver_advance(Solver *s, double t_out, double *x, double *t_reached)
 {
+    /* No stop time: CVODE takes the steps its error control allows, possibly past t_out, and
+     * interpolates the state at t_out. Forcing a step end at every communication point made
+     * it take 16 times more steps (docs/performance.md). Where the inputs change, the caller
+     * restarts from the interpolated state, so no step ever uses inputs it should not. */
     sunrealtype t = 0.0;
-    int flag = CVodeSetStopTime(s->cvode, t_out);
-    if (flag == CV_SUCCESS)
-        flag = CVode(s->cvode, t_out, s->y, &t, CV_NORMAL);
+    int flag = CVode(s->cvode, t_out, s->y, &t, CV_NORMAL);
     if (flag < 0) {
         /* CVODE leaves y at the last successful internal step; report that point. */
         sunrealtype t_cur = 0.0;

@@ -24,8 +24,9 @@ int solver_set_tolerances(Solver *s, double rtol, const double *nominal);
 /* Restart the integration from x0 at t0 (after a jump of state or inputs). */
 int solver_reinit(Solver *s, double t0, const double *x0);
 
-/* Integrate to t_out exactly. On return x holds the state at *t_reached, which is t_out
- * on success (return 0) and the last time reached on failure (return a CVODE flag < 0). */
+/* Integrate to t_out (CVODE may step beyond it and interpolates). On return x holds the state
+ * at *t_reached, which is t_out on success (return 0) and the last time reached on failure
+ * (return a CVODE flag < 0). */
 int solver_advance(Solver *s, double t_out, double *x, double *t_reached);
 
 /* Human-readable name of a CVODE return flag. */

@@ -199,6 +199,9 @@
     <ScalarVariable name="a_ind" valueReference="43" causality="output" variability="continuous" initial="calculated" description="indicated acceleration (H/(m l)) alpha_dot">
       <Real declaredType="Acceleration"/>
     </ScalarVariable>
+    <ScalarVariable name="a_comp" valueReference="44" causality="output" variability="continuous" initial="calculated" description="specific force along x0 recovered from alpha_dot by the quasi-static error model, compensating the base angular motion (servo on; docs/error-model.md)">
+      <Real declaredType="Acceleration"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -210,6 +213,9 @@
       <Unknown index="41" dependencies=""/>
       <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
+      <!-- a_comp: before the first communication step it is computed from the inputs set
+           so far; after that from the base motion of the step just taken (no feedthrough) -->
+      <Unknown index="44" dependencies="2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="37"/>
@@ -219,6 +225,7 @@
       <Unknown index="41"/>
       <Unknown index="42"/>
       <Unknown index="43"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 

@@ -125,6 +125,25 @@ void instance_update_outputs(Instance *inst)
     inst->real[VR_M_D] = servo_torque(&inst->params, x);
     inst->real[VR_V_ind] = scale * x[X_ALPHA];
     inst->real[VR_a_ind] = scale * x[X_ALPHA_DOT];
+    /* The base motion at the output time: the end of the step just taken (so a_comp does not
+     * feed inputs set for the next step through), or the inputs themselves before any step. */
+    static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
+    static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
+    static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
+    const BaseMotion *u = &inst->motion;
+    double omega[3], domega[3], a[3];
+    for (int i = 0; i < 3; i++) {
+        if (inst->motion_started) {
+            omega[i] = u->omega_k[i] + u->domega[i] * (inst->time - u->t_k);
+            domega[i] = u->domega[i];
+            a[i] = u->a[i];
+        } else {
+            omega[i] = inst->real[omega_vr[i]];
+            domega[i] = inst->real[domega_vr[i]];
+            a[i] = inst->real[a_vr[i]];
+        }
+    }
+    inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->params, x, omega, domega, a);
 }
 
 static void set_start_values(Instance *inst)
@@ -367,14 +386,16 @@ fmi2Status fmi2Reset(fmi2Component c)
 
 /* --- variable access ------------------------------------------------------------------- */
 
-/* Outputs in initialization mode follow the parameters set so far. */
+/* Outputs in initialization mode follow the parameters set so far; before the first step,
+ * a_comp follows the inputs set so far. */
 static void refresh_for_get(Instance *inst)
 {
     if (inst->state == ST_INITIALIZATION_MODE) {
         instance_load_parameters(inst);
         instance_start_state(inst);
-        instance_update_outputs(inst);
     }
+    if (inst->state == ST_INITIALIZATION_MODE || !inst->motion_started)
+        instance_update_outputs(inst);
 }
 
 static fmi2Status get_values(Instance *inst, const char *function, VariableType type,

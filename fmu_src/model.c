@@ -268,3 +268,29 @@ int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, i
     }
     return 0;
 }
+
+/* --- compensated output ------------------------------------------------------------------- */
+
+double piga_compensated_specific_force(const PigaParameters *p, const double x[PIGA_NX],
+                                       const double omega0[3], const double domega0[3],
+                                       const double a0[3])
+{
+    const double alpha = x[X_ALPHA], beta = x[X_BETA];
+    const double ca = cos(alpha), sa = sin(alpha), cb = cos(beta), sb = sin(beta);
+    const double s2b = sin(2.0 * beta), c2b = cos(2.0 * beta);
+    const double K1 = (p->I_Z2 - p->I_X2) * s2b - 2.0 * p->J_X2Z2 * c2b;
+    const double K2 = p->J_X2Y2 * sb - p->J_Y2Z2 * cb;
+    const double G2 = (p->I_Z2 - p->I_X2) * c2b + 2.0 * p->J_X2Z2 * s2b;
+    const double M12 = -(p->J_X2Y2 * cb + p->J_Y2Z2 * sb);
+    const double wx = omega0[0];
+    const double wY1 = omega0[1] * ca + omega0[2] * sa, wZ1 = -omega0[1] * sa + omega0[2] * ca;
+    const double d1y = domega0[1] * ca + domega0[2] * sa;
+    const double d1z = -domega0[1] * sa + domega0[2] * ca;
+    const double aZ1 = -a0[1] * sa + a0[2] * ca;
+    const double ml = p->m * p->l;
+    const double u = x[X_ALPHA_DOT] + wx;  /* inertial rate of the outer gimbal */
+    const double B = (G2 - p->I_Y2) * wZ1 + 2.0 * K2 * wY1;
+    const double rest = -ml * aZ1 * sb - p->M_Y2R + p->H * sb * wZ1 + p->I_Y2 * d1y + K2 * d1z
+                      + M12 * wY1 * wZ1 + K2 * wx * wY1 - p->I_Y2 * wx * wZ1 + 0.5 * K1 * wZ1 * wZ1;
+    return (0.5 * K1 * u * u + (p->H * cb + B) * u - rest) / (ml * cb);
+}

@@ -36,6 +36,15 @@ int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
  * Returns 0, or -1 for a singular mass matrix. */
 int piga_rate_jump(const PigaParameters *p, double x[PIGA_NX], const double d_omega[3]);
 
+/* The specific force along the input axis recovered from the measured alpha_dot with the
+ * quasi-static error model (docs/error-model.md): the inner-axis balance with beta_dot,
+ * beta_ddot and d(alpha_dot + omega_x0)/dt neglected, solved for a_x0, given the gimbal
+ * angles and the base rate, angular acceleration and cross-axis specific force. Meaningful
+ * with the servo on. */
+double piga_compensated_specific_force(const PigaParameters *p, const double x[PIGA_NX],
+                                       const double omega0[3], const double domega0[3],
+                                       const double a0[3]);
+
 /* Writes a description of the first physically invalid parameter into msg and returns -1,
  * or returns 0 (with msg possibly holding a warning, *warned set) when the set is usable. */
 int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, int *warned);

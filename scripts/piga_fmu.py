@@ -16,7 +16,7 @@ DEFAULT_FMU = os.path.join(REPO, "build", "PIGA.fmu")
 
 INPUTS = ("a_x0", "a_y0", "a_z0", "omega_x0", "omega_y0", "omega_z0",
           "domega_x0", "domega_y0", "domega_z0")
-OUTPUTS = ("alpha", "alpha_dot", "beta", "beta_dot", "M_D", "V_ind", "a_ind")
+OUTPUTS = ("alpha", "alpha_dot", "beta", "beta_dot", "M_D", "V_ind", "a_ind", "a_comp")
 G = 9.80665
 
 

@@ -133,3 +133,18 @@ def test_quasi_static_model_explains_the_fmu(scenario_runs):
             continue
         bound = max(1e-7, 2e-3 * run.metrics["amp_alpha_dot"])
         assert run.metrics["rms_residual_model"] <= bound, (run.fig["id"], run.label)
+
+
+def test_fmu_a_comp_output_is_the_compensated_specific_force(fmu):
+    """The FMU's a_comp output equals the Python compensation and removes the angular-motion
+    error: with 2 rad/s on all three axes, a_ind is off by 6 m/s2 (RMS), a_comp by < 1e-3."""
+    inputs = dict(a_x0=9.81, omega_x0=2.0, omega_y0=2.0, omega_z0=2.0)
+    r = run_scenarios.simulate(fmu, 4.0, 1e-3, inputs=inputs, rtol=1e-10)
+    p = em.params_with()
+    x = em.inputs_vector(a=(0.0, 0.0, 0.0), w=(2.0, 2.0, 2.0))
+    python = em.compensated_specific_force(p, r["alpha_dot"], x, r["alpha"], r["beta"])
+    np.testing.assert_allclose(r["a_comp"], python, rtol=1e-12, atol=1e-12)
+    after = r.time >= 1.0
+    raw = np.sqrt(np.mean((r["a_ind"][after] - 9.81) ** 2))
+    comp = np.sqrt(np.mean((r["a_comp"][after] - 9.81) ** 2))
+    assert raw > 5.0 and comp < 1e-3

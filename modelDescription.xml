@@ -175,6 +175,9 @@
     <ScalarVariable name="beta_dot_start" valueReference="35" causality="parameter" variability="fixed" initial="exact" description="initial inner-gimbal rate">
       <Real declaredType="AngularVelocity" start="0"/>
     </ScalarVariable>
+    <ScalarVariable name="counts_per_rev" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="outer-gimbal encoder counts per revolution (pulses)">
+      <Integer min="1" start="65536"/>
+    </ScalarVariable>
     <ScalarVariable name="servo_on" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="servo loop closed (false: free gimbals, M_D = 0, no output-axis damping)">
       <Boolean start="true"/>
     </ScalarVariable>
@@ -202,23 +205,30 @@
     <ScalarVariable name="a_comp" valueReference="44" causality="output" variability="continuous" initial="calculated" description="specific force along x0 recovered from alpha_dot by the quasi-static error model, compensating the base angular motion (servo on; docs/error-model.md)">
       <Real declaredType="Acceleration"/>
     </ScalarVariable>
+    <ScalarVariable name="pulses" valueReference="46" causality="output" variability="discrete" initial="calculated" description="outer-gimbal encoder count floor(alpha counts_per_rev / 2 pi), wrapping modulo 2^32 like a hardware counter">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="dV_ind" valueReference="47" causality="output" variability="discrete" initial="calculated" description="indicated velocity increment over the last communication step, from the encoder counts: (counts) 2 pi/counts_per_rev H/(m l)">
+      <Real declaredType="Velocity"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="37" dependencies=""/>
       <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
       <Unknown index="40" dependencies=""/>
       <Unknown index="41" dependencies=""/>
       <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
       <!-- a_comp: before the first communication step it is computed from the inputs set
            so far; after that from the base motion of the step just taken (no feedthrough) -->
-      <Unknown index="44" dependencies="2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies="2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
       <Unknown index="40"/>
@@ -226,6 +236,9 @@
       <Unknown index="42"/>
       <Unknown index="43"/>
       <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
     </InitialUnknowns>
   </ModelStructure>
 

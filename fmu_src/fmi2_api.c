@@ -102,6 +102,7 @@ void instance_load_parameters(Instance *inst)
     p->servo_on = inst->boolean[VR_servo_on] != fmi2False;
     p->servo_kp = r[VR_servo_kp]; p->servo_ki = r[VR_servo_ki]; p->servo_kd = r[VR_servo_kd];
     p->servo_tau = r[VR_servo_tau]; p->c_Y2 = r[VR_c_Y2];
+    p->counts_per_rev = inst->integer[VR_counts_per_rev];
 }
 
 void instance_start_state(Instance *inst)
@@ -112,6 +113,7 @@ void instance_start_state(Instance *inst)
     inst->x[X_BETA_DOT] = inst->real[VR_beta_dot_start];
     inst->x[X_SERVO_INT] = 0.0;
     inst->x[X_SERVO_FILT] = inst->real[VR_beta_start];  /* derivative path starts at rest */
+    inst->alpha_step_start = inst->x[X_ALPHA];
 }
 
 void instance_update_outputs(Instance *inst)
@@ -144,6 +146,15 @@ void instance_update_outputs(Instance *inst)
         }
     }
     inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->params, x, omega, domega, a);
+    /* counts and their increment over the last step (exact across the 2^32 wrap) */
+    const int32_t now = piga_encoder_count(&inst->params, x[X_ALPHA]);
+    const int32_t before = piga_encoder_count(&inst->params, inst->alpha_step_start);
+    const uint32_t diff = (uint32_t)now - (uint32_t)before;
+    int32_t counts;
+    memcpy(&counts, &diff, sizeof counts);
+    inst->integer[VR_pulses] = now;
+    inst->real[VR_dV_ind] = inst->params.counts_per_rev > 0  /* checked at initialization */
+        ? counts * (6.283185307179586 / inst->params.counts_per_rev) * scale : 0.0;
 }
 
 static void set_start_values(Instance *inst)
@@ -151,12 +162,15 @@ static void set_start_values(Instance *inst)
     for (int vr = 0; vr < PIGA_N_VR; vr++) {
         inst->real[vr] = 0.0;
         inst->boolean[vr] = fmi2False;
+        inst->integer[vr] = 0;
         if (!PIGA_VARIABLES[vr].name)
             continue;
         if (PIGA_VARIABLES[vr].type == TYPE_REAL)
             inst->real[vr] = PIGA_VARIABLES[vr].start;
         else if (PIGA_VARIABLES[vr].type == TYPE_BOOLEAN)
             inst->boolean[vr] = PIGA_VARIABLES[vr].start != 0.0 ? fmi2True : fmi2False;
+        else
+            inst->integer[vr] = (fmi2Integer)PIGA_VARIABLES[vr].start;
     }
     inst->time = inst->start_time = inst->last_successful_time = 0.0;
     inst->stop_time = 0.0;
@@ -418,8 +432,10 @@ static fmi2Status get_values(Instance *inst, const char *function, VariableType 
     for (size_t i = 0; i < nvr; i++) {
         if (type == TYPE_REAL)
             ((fmi2Real *)value)[i] = inst->real[vr[i]];
-        else
+        else if (type == TYPE_BOOLEAN)
             ((fmi2Boolean *)value)[i] = inst->boolean[vr[i]];
+        else
+            ((fmi2Integer *)value)[i] = inst->integer[vr[i]];
     }
     return fmi2OK;
 }
@@ -466,11 +482,12 @@ static fmi2Status set_values(Instance *inst, const char *function, VariableType 
         }
     }
     for (size_t i = 0; i < nvr; i++) {
-        if (type == TYPE_REAL) {
+        if (type == TYPE_REAL)
             inst->real[vr[i]] = ((const fmi2Real *)value)[i];  /* fmi2DoStep sees changes */
-        } else {
+        else if (type == TYPE_BOOLEAN)
             inst->boolean[vr[i]] = ((const fmi2Boolean *)value)[i] ? fmi2True : fmi2False;
-        }
+        else
+            inst->integer[vr[i]] = ((const fmi2Integer *)value)[i];
     }
     return fmi2OK;
 }
@@ -677,6 +694,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         log_event(inst, "fmi2DoStep: solver restarted at t = %.17g", inst->time);
         inst->solver_restart = 0;
     }
+    inst->alpha_step_start = inst->x[X_ALPHA];
     double reached = inst->time;
     int flag = solver_advance(inst->solver, t_end, inst->x, &reached);
     if (flag != 0) {

@@ -11,7 +11,7 @@
 #include "instance.h"
 
 #define SNAPSHOT_MAGIC 0x41474950u  /* "PIGA" little-endian */
-#define SNAPSHOT_VERSION 1u
+#define SNAPSHOT_VERSION 2u
 
 typedef struct {
     uint32_t magic, version;
@@ -22,11 +22,12 @@ typedef struct {
 typedef struct {
     SnapshotHeader header;
     int32_t state, stop_time_defined, solver_restart, motion_started;
-    double time, start_time, stop_time, last_successful_time, rtol;
+    double time, start_time, stop_time, last_successful_time, rtol, alpha_step_start;
     double x[PIGA_NX];
     BaseMotion motion;
     double real[PIGA_N_VR];
     int32_t boolean[PIGA_N_VR];
+    int32_t integer[PIGA_N_VR];
 } Snapshot;
 
 static uint64_t fnv1a(const void *data, size_t n)
@@ -62,11 +63,14 @@ static void capture(Instance *inst, Snapshot *s)
     s->stop_time = inst->stop_time;
     s->last_successful_time = inst->last_successful_time;
     s->rtol = inst->rtol;
+    s->alpha_step_start = inst->alpha_step_start;
     memcpy(s->x, inst->x, sizeof s->x);
     s->motion = inst->motion;
     memcpy(s->real, inst->real, sizeof s->real);
-    for (int i = 0; i < PIGA_N_VR; i++)
+    for (int i = 0; i < PIGA_N_VR; i++) {
         s->boolean[i] = inst->boolean[i];
+        s->integer[i] = inst->integer[i];
+    }
     s->header.magic = SNAPSHOT_MAGIC;
     s->header.version = SNAPSHOT_VERSION;
     s->header.size = sizeof *s;
@@ -108,11 +112,14 @@ static void restore(Instance *inst, const Snapshot *s)
     inst->stop_time = s->stop_time;
     inst->last_successful_time = s->last_successful_time;
     inst->rtol = s->rtol;
+    inst->alpha_step_start = s->alpha_step_start;
     memcpy(inst->x, s->x, sizeof s->x);
     inst->motion = s->motion;
     memcpy(inst->real, s->real, sizeof s->real);
-    for (int i = 0; i < PIGA_N_VR; i++)
+    for (int i = 0; i < PIGA_N_VR; i++) {
         inst->boolean[i] = s->boolean[i] ? fmi2True : fmi2False;
+        inst->integer[i] = s->integer[i];
+    }
     instance_load_parameters(inst);
 }
 

@@ -50,6 +50,7 @@ typedef struct {
 
     double real[PIGA_N_VR];
     fmi2Boolean boolean[PIGA_N_VR];
+    fmi2Integer integer[PIGA_N_VR];
 
     double time, start_time, stop_time, last_successful_time;
     int stop_time_defined;
@@ -60,6 +61,7 @@ typedef struct {
     BaseMotion motion;        /* inputs of the current communication step */
     int motion_started;       /* motion holds the previous step's inputs */
     int solver_restart;       /* state or inputs jumped since the last step */
+    double alpha_step_start;  /* alpha at the start of the last step, for dV_ind */
     Solver *solver;
 } Instance;
 

@@ -12,6 +12,7 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "model.h"
 #include "servo.h"
@@ -249,6 +250,8 @@ int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, i
     if (!(min_eigenvalue(&I2) > 0.0))
         FAIL("inner-gimbal inertia tensor is not positive definite (smallest principal "
              "moment %g): check the products of inertia", min_eigenvalue(&I2));
+    if (p->counts_per_rev < 1)
+        FAIL("counts_per_rev = %d must be at least 1", p->counts_per_rev);
     if (p->servo_on) {
         if (!(p->servo_tau > 0.0))
             FAIL("servo derivative filter time constant servo_tau = %g must be positive",
@@ -267,6 +270,20 @@ int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, i
         *warned = 1;
     }
     return 0;
+}
+
+/* --- encoder ----------------------------------------------------------------------------- */
+
+int32_t piga_encoder_count(const PigaParameters *p, double alpha)
+{
+    static const double two_pi = 6.283185307179586;
+    const double counts = floor(alpha * p->counts_per_rev / two_pi);
+    /* reduce modulo 2^32 in floating point first: exact for |counts| < 2^53 */
+    const double wrapped = counts - 4294967296.0 * floor(counts / 4294967296.0);
+    const uint32_t raw = (uint32_t)wrapped;
+    int32_t out;
+    memcpy(&out, &raw, sizeof out);  /* two's-complement view without implementation-defined casts */
+    return out;
 }
 
 /* --- compensated output ------------------------------------------------------------------- */

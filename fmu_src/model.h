@@ -4,6 +4,7 @@
 #define PIGA_MODEL_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 /* Continuous state: gimbal angles and rates, then the servo compensator's two states. */
 enum { X_ALPHA, X_ALPHA_DOT, X_BETA, X_BETA_DOT, X_SERVO_INT, X_SERVO_FILT, PIGA_NX };
@@ -15,6 +16,7 @@ typedef struct {
     double M_X1R, M_Y2R;
     int servo_on;
     double servo_kp, servo_ki, servo_kd, servo_tau, c_Y2;
+    int counts_per_rev;
 } PigaParameters;
 
 /* Base motion over one communication step: specific force held constant, angular rate a
@@ -44,6 +46,10 @@ int piga_rate_jump(const PigaParameters *p, double x[PIGA_NX], const double d_om
 double piga_compensated_specific_force(const PigaParameters *p, const double x[PIGA_NX],
                                        const double omega0[3], const double domega0[3],
                                        const double a0[3]);
+
+/* The outer-gimbal encoder count floor(alpha counts_per_rev / 2 pi), wrapped modulo 2^32 as a
+ * hardware counter register would; differences of two counts are exact across the wrap. */
+int32_t piga_encoder_count(const PigaParameters *p, double alpha);
 
 /* Writes a description of the first physically invalid parameter into msg and returns -1,
  * or returns 0 (with msg possibly holding a warning, *warned set) when the set is usable. */

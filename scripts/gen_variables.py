@@ -30,6 +30,8 @@ def start_literal(type_name, text):
         return "0.0"
     if type_name == "Boolean":
         return "1.0" if text in ("true", "1") else "0.0"
+    if type_name == "Integer":
+        return repr(float(int(text)))
     float(text)  # validates the literal
     return repr(float(text))
 

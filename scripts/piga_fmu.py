@@ -16,7 +16,8 @@ DEFAULT_FMU = os.path.join(REPO, "build", "PIGA.fmu")
 
 INPUTS = ("a_x0", "a_y0", "a_z0", "omega_x0", "omega_y0", "omega_z0",
           "domega_x0", "domega_y0", "domega_z0")
-OUTPUTS = ("alpha", "alpha_dot", "beta", "beta_dot", "M_D", "V_ind", "a_ind", "a_comp")
+OUTPUTS = ("alpha", "alpha_dot", "beta", "beta_dot", "M_D", "V_ind", "a_ind", "a_comp",
+           "dV_ind")  # the Real outputs; the Integer output pulses is read with getInteger
 G = 9.80665
 
 

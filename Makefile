@@ -18,7 +18,7 @@ SUNDIALS_LIBS := -lsundials_cvode -lsundials_sunlinsoldense -lsundials_sunmatrix
 CFLAGS  ?= -O2
 CFLAGS  += -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Wpedantic -Wshadow -Werror
 LDFLAGS += -shared -Wl,--version-script=fmu_src/exports.map -Wl,--no-undefined \
-           -Wl,--wrap=pow
+           -Wl,--wrap=pow -Wl,--wrap=log
 
 .PHONY: all fmu demo test system-deps test-deps venv clean
 

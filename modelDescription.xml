@@ -40,6 +40,7 @@
     <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
     <Unit name="N.m/(rad.s)"><BaseUnit kg="1" m="2" s="-3" rad="-1"/></Unit>
     <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="count"><BaseUnit/></Unit>
   </UnitDefinitions>
 
   <TypeDefinitions>
@@ -57,6 +58,7 @@
     <SimpleType name="TorquePerAngle"><Real unit="N.m/rad"/></SimpleType>
     <SimpleType name="TorquePerAngleTime"><Real unit="N.m/(rad.s)"/></SimpleType>
     <SimpleType name="TorquePerAngularVelocity"><Real unit="N.m.s/rad"/></SimpleType>
+    <SimpleType name="Counts"><Real quantity="Counts" unit="count"/></SimpleType>
   </TypeDefinitions>
 
   <LogCategories>
@@ -178,6 +180,15 @@
     <ScalarVariable name="counts_per_rev" valueReference="45" causality="parameter" variability="fixed" initial="exact" description="outer-gimbal encoder counts per revolution (pulses)">
       <Integer min="1" start="65536"/>
     </ScalarVariable>
+    <ScalarVariable name="pickoff_noise" valueReference="48" causality="parameter" variability="fixed" initial="exact" description="standard deviation of the beta pickoff's white noise, one sample held per communication step, seen by the servo (0: off)">
+      <Real declaredType="Angle" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="encoder_noise" valueReference="49" causality="parameter" variability="fixed" initial="exact" description="standard deviation, in counts, of the encoder's reading noise, one sample per communication point (0: off)">
+      <Real declaredType="Counts" min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="noise_seed" valueReference="50" causality="parameter" variability="fixed" initial="exact" description="seed of the pickoff and encoder noise">
+      <Integer start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="servo_on" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="servo loop closed (false: free gimbals, M_D = 0, no output-axis damping)">
       <Boolean start="true"/>
     </ScalarVariable>
@@ -211,27 +222,28 @@
     <ScalarVariable name="dV_ind" valueReference="47" causality="output" variability="discrete" initial="calculated" description="indicated velocity increment over the last communication step, from the encoder counts: (counts) 2 pi/counts_per_rev H/(m l)">
       <Real declaredType="Velocity"/>
     </ScalarVariable>
+    <ScalarVariable name="beta_pickoff" valueReference="51" causality="output" variability="continuous" initial="calculated" description="the pickoff's reading of beta: beta plus its noise, the servo's input">
+      <Real declaredType="Angle"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="38" dependencies=""/>
-      <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
       <Unknown index="41" dependencies=""/>
       <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
-      <!-- a_comp: before the first communication step it is computed from the inputs set
-           so far; after that from the base motion of the step just taken (no feedthrough) -->
-      <Unknown index="45" dependencies="2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies=""/>
       <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
+      <!-- a_comp: before the first communication step it is computed from the inputs set
+           so far; after that from the base motion of the step just taken (no feedthrough) -->
+      <Unknown index="48" dependencies="2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
       <Unknown index="41"/>
       <Unknown index="42"/>
       <Unknown index="43"/>
@@ -239,6 +251,10 @@
       <Unknown index="45"/>
       <Unknown index="46"/>
       <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
     </InitialUnknowns>
   </ModelStructure>
 

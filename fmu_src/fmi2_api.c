@@ -103,6 +103,9 @@ void instance_load_parameters(Instance *inst)
     p->servo_kp = r[VR_servo_kp]; p->servo_ki = r[VR_servo_ki]; p->servo_kd = r[VR_servo_kd];
     p->servo_tau = r[VR_servo_tau]; p->c_Y2 = r[VR_c_Y2];
     p->counts_per_rev = inst->integer[VR_counts_per_rev];
+    p->pickoff_noise = r[VR_pickoff_noise];
+    p->encoder_noise = r[VR_encoder_noise];
+    p->noise_seed = inst->integer[VR_noise_seed];
 }
 
 void instance_start_state(Instance *inst)
@@ -113,7 +116,23 @@ void instance_start_state(Instance *inst)
     inst->x[X_BETA_DOT] = inst->real[VR_beta_dot_start];
     inst->x[X_SERVO_INT] = 0.0;
     inst->x[X_SERVO_FILT] = inst->real[VR_beta_start];  /* derivative path starts at rest */
-    inst->alpha_step_start = inst->x[X_ALPHA];
+}
+
+/* One encoder reading at a communication point: the count (with its noise, drawn only when
+ * `draw`) and the velocity increment since the previous reading (none when `first`). */
+static void take_encoder_reading(Instance *inst, int first, int draw)
+{
+    const PigaParameters *p = &inst->params;
+    const double noise = draw && p->encoder_noise > 0.0
+                       ? p->encoder_noise * noise_normal(&inst->noise) : 0.0;
+    const int32_t now = piga_encoder_reading(p, inst->x[X_ALPHA], noise);
+    const int32_t before = first ? now : inst->integer[VR_pulses];
+    const uint32_t diff = (uint32_t)now - (uint32_t)before;  /* exact across the 2^32 wrap */
+    int32_t counts;
+    memcpy(&counts, &diff, sizeof counts);
+    inst->integer[VR_pulses] = now;
+    inst->real[VR_dV_ind] = p->counts_per_rev > 0  /* checked at initialization */
+        ? counts * (6.283185307179586 / p->counts_per_rev) * p->H / (p->m * p->l) : 0.0;
 }
 
 void instance_update_outputs(Instance *inst)
@@ -124,7 +143,9 @@ void instance_update_outputs(Instance *inst)
     inst->real[VR_alpha_dot] = x[X_ALPHA_DOT];
     inst->real[VR_beta] = x[X_BETA];
     inst->real[VR_beta_dot] = x[X_BETA_DOT];
-    inst->real[VR_M_D] = servo_torque(&inst->params, x);
+    const double pickoff = x[X_BETA] + inst->motion.pickoff_noise;
+    inst->real[VR_M_D] = servo_torque(&inst->params, x, pickoff);
+    inst->real[VR_beta_pickoff] = pickoff;
     inst->real[VR_V_ind] = scale * x[X_ALPHA];
     inst->real[VR_a_ind] = scale * x[X_ALPHA_DOT];
     /* The base motion at the output time: the end of the step just taken (so a_comp does not
@@ -146,15 +167,6 @@ void instance_update_outputs(Instance *inst)
         }
     }
     inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->params, x, omega, domega, a);
-    /* counts and their increment over the last step (exact across the 2^32 wrap) */
-    const int32_t now = piga_encoder_count(&inst->params, x[X_ALPHA]);
-    const int32_t before = piga_encoder_count(&inst->params, inst->alpha_step_start);
-    const uint32_t diff = (uint32_t)now - (uint32_t)before;
-    int32_t counts;
-    memcpy(&counts, &diff, sizeof counts);
-    inst->integer[VR_pulses] = now;
-    inst->real[VR_dV_ind] = inst->params.counts_per_rev > 0  /* checked at initialization */
-        ? counts * (6.283185307179586 / inst->params.counts_per_rev) * scale : 0.0;
 }
 
 static void set_start_values(Instance *inst)
@@ -374,6 +386,8 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
     }
     inst->solver_restart = 1;
     inst->motion_started = 0;  /* the base rate at the start is the initial condition */
+    noise_seed(&inst->noise, inst->params.noise_seed);
+    take_encoder_reading(inst, 1, 1);
     instance_update_outputs(inst);
     inst->state = ST_STEP_COMPLETE;
     return warned ? fmi2Warning : fmi2OK;
@@ -407,6 +421,7 @@ static void refresh_for_get(Instance *inst)
     if (inst->state == ST_INITIALIZATION_MODE) {
         instance_load_parameters(inst);
         instance_start_state(inst);
+        take_encoder_reading(inst, 1, 0);
     }
     if (inst->state == ST_INITIALIZATION_MODE || !inst->motion_started)
         instance_update_outputs(inst);
@@ -646,6 +661,10 @@ static int load_motion(Instance *inst, double t)
         u->omega_k[i] = omega_new[i];
         u->domega[i] = domega_new[i];
     }
+    if (inst->params.pickoff_noise > 0.0) {  /* a new sample held over this step */
+        u->pickoff_noise = inst->params.pickoff_noise * noise_normal(&inst->noise);
+        inst->solver_restart = 1;
+    }
     u->t_k = t;
     inst->motion_started = 1;
     return 0;
@@ -694,7 +713,6 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         log_event(inst, "fmi2DoStep: solver restarted at t = %.17g", inst->time);
         inst->solver_restart = 0;
     }
-    inst->alpha_step_start = inst->x[X_ALPHA];
     double reached = inst->time;
     int flag = solver_advance(inst->solver, t_end, inst->x, &reached);
     if (flag != 0) {
@@ -702,11 +720,13 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                     t_end, solver_flag_name(flag));
         inst->time = inst->last_successful_time = reached;
         inst->solver_restart = 1;
+        take_encoder_reading(inst, 0, 1);
         instance_update_outputs(inst);
         inst->state = ST_STEP_FAILED;
         return fmi2Discard;
     }
     inst->time = inst->last_successful_time = t_end;
+    take_encoder_reading(inst, 0, 1);
     instance_update_outputs(inst);
     return fmi2OK;
 }

@@ -11,7 +11,7 @@
 #include "instance.h"
 
 #define SNAPSHOT_MAGIC 0x41474950u  /* "PIGA" little-endian */
-#define SNAPSHOT_VERSION 2u
+#define SNAPSHOT_VERSION 3u
 
 typedef struct {
     uint32_t magic, version;
@@ -22,7 +22,8 @@ typedef struct {
 typedef struct {
     SnapshotHeader header;
     int32_t state, stop_time_defined, solver_restart, motion_started;
-    double time, start_time, stop_time, last_successful_time, rtol, alpha_step_start;
+    double time, start_time, stop_time, last_successful_time, rtol;
+    uint64_t noise_state;
     double x[PIGA_NX];
     BaseMotion motion;
     double real[PIGA_N_VR];
@@ -63,7 +64,7 @@ static void capture(Instance *inst, Snapshot *s)
     s->stop_time = inst->stop_time;
     s->last_successful_time = inst->last_successful_time;
     s->rtol = inst->rtol;
-    s->alpha_step_start = inst->alpha_step_start;
+    s->noise_state = inst->noise.state;
     memcpy(s->x, inst->x, sizeof s->x);
     s->motion = inst->motion;
     memcpy(s->real, inst->real, sizeof s->real);
@@ -112,7 +113,7 @@ static void restore(Instance *inst, const Snapshot *s)
     inst->stop_time = s->stop_time;
     inst->last_successful_time = s->last_successful_time;
     inst->rtol = s->rtol;
-    inst->alpha_step_start = s->alpha_step_start;
+    inst->noise.state = s->noise_state;
     memcpy(inst->x, s->x, sizeof s->x);
     inst->motion = s->motion;
     memcpy(inst->real, s->real, sizeof s->real);

@@ -6,6 +6,7 @@
 #include "fmi2Functions.h"
 
 #include "model.h"
+#include "noise.h"
 #include "solver.h"
 #include "variables.h"
 
@@ -61,7 +62,7 @@ typedef struct {
     BaseMotion motion;        /* inputs of the current communication step */
     int motion_started;       /* motion holds the previous step's inputs */
     int solver_restart;       /* state or inputs jumped since the last step */
-    double alpha_step_start;  /* alpha at the start of the last step, for dV_ind */
+    NoiseGenerator noise;     /* pickoff and encoder noise */
     Solver *solver;
 } Instance;
 

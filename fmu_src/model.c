@@ -144,16 +144,17 @@ int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
     for (int i = 0; i < 3; i++)
         omega0[i] = u->omega_k[i] + u->domega[i] * (t - u->t_k);
     const double damping = p->servo_on ? p->c_Y2 * x[X_BETA_DOT] : 0.0;
+    const double pickoff = x[X_BETA] + u->pickoff_noise;
     double acc[2];
     if (gimbal_accelerations(p, x[X_ALPHA], x[X_ALPHA_DOT], x[X_BETA], x[X_BETA_DOT], omega0,
-                             u->domega, u->a, -servo_torque(p, x) + p->M_X1R,
+                             u->domega, u->a, -servo_torque(p, x, pickoff) + p->M_X1R,
                              p->M_Y2R - damping, acc) != 0)
         return -1;
     xdot[X_ALPHA] = x[X_ALPHA_DOT];
     xdot[X_ALPHA_DOT] = acc[0];
     xdot[X_BETA] = x[X_BETA_DOT];
     xdot[X_BETA_DOT] = acc[1];
-    servo_state_derivatives(p, x, xdot);
+    servo_state_derivatives(p, x, pickoff, xdot);
     return 0;
 }
 
@@ -219,6 +220,7 @@ int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, i
         {"M_X1R", p->M_X1R}, {"M_Y2R", p->M_Y2R},
         {"servo_kp", p->servo_kp}, {"servo_ki", p->servo_ki}, {"servo_kd", p->servo_kd},
         {"servo_tau", p->servo_tau}, {"c_Y2", p->c_Y2},
+        {"pickoff_noise", p->pickoff_noise}, {"encoder_noise", p->encoder_noise},
     };
     *warned = 0;
     msg[0] = '\0';
@@ -252,6 +254,9 @@ int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, i
              "moment %g): check the products of inertia", min_eigenvalue(&I2));
     if (p->counts_per_rev < 1)
         FAIL("counts_per_rev = %d must be at least 1", p->counts_per_rev);
+    if (p->pickoff_noise < 0.0 || p->encoder_noise < 0.0)
+        FAIL("noise standard deviations pickoff_noise = %g, encoder_noise = %g must not be "
+             "negative", p->pickoff_noise, p->encoder_noise);
     if (p->servo_on) {
         if (!(p->servo_tau > 0.0))
             FAIL("servo derivative filter time constant servo_tau = %g must be positive",
@@ -276,8 +281,13 @@ int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, i
 
 int32_t piga_encoder_count(const PigaParameters *p, double alpha)
 {
+    return piga_encoder_reading(p, alpha, 0.0);
+}
+
+int32_t piga_encoder_reading(const PigaParameters *p, double alpha, double noise)
+{
     static const double two_pi = 6.283185307179586;
-    const double counts = floor(alpha * p->counts_per_rev / two_pi);
+    const double counts = floor(alpha * p->counts_per_rev / two_pi + noise);
     /* reduce modulo 2^32 in floating point first: exact for |counts| < 2^53 */
     const double wrapped = counts - 4294967296.0 * floor(counts / 4294967296.0);
     const uint32_t raw = (uint32_t)wrapped;

@@ -17,15 +17,19 @@ typedef struct {
     int servo_on;
     double servo_kp, servo_ki, servo_kd, servo_tau, c_Y2;
     int counts_per_rev;
+    double pickoff_noise, encoder_noise;  /* standard deviations: rad, counts */
+    int noise_seed;
 } PigaParameters;
 
-/* Base motion over one communication step: specific force held constant, angular rate a
- * first-order hold omega(t) = omega_k + domega_k (t - t_k), all in base-frame components. */
+/* Inputs over one communication step. Base motion: specific force held constant, angular
+ * rate a first-order hold omega(t) = omega_k + domega_k (t - t_k), all in base-frame
+ * components; and the pickoff noise sample held over the step. */
 typedef struct {
     double a[3];
     double omega_k[3];
     double domega[3];
     double t_k;
+    double pickoff_noise;  /* rad, added to beta in the servo's input */
 } BaseMotion;
 
 /* Time derivative of the state x at time t. Returns 0, or -1 if the mass matrix is
@@ -50,6 +54,8 @@ double piga_compensated_specific_force(const PigaParameters *p, const double x[P
 /* The outer-gimbal encoder count floor(alpha counts_per_rev / 2 pi), wrapped modulo 2^32 as a
  * hardware counter register would; differences of two counts are exact across the wrap. */
 int32_t piga_encoder_count(const PigaParameters *p, double alpha);
+/* The same with a reading noise of `noise` counts added before quantization. */
+int32_t piga_encoder_reading(const PigaParameters *p, double alpha, double noise);
 
 /* Writes a description of the first physically invalid parameter into msg and returns -1,
  * or returns 0 (with msg possibly holding a warning, *warned set) when the set is usable. */

@@ -1,21 +1,22 @@
 #include "servo.h"
 
-/* The derivative path is the filtered difference (beta - x_f)/tau with x_f' = (beta - x_f)/tau,
- * i.e. kd s/(tau s + 1) acting on beta, so the compensator needs no beta_dot measurement. */
-static double filtered_beta_rate(const PigaParameters *p, const double x[PIGA_NX])
+/* The compensator acts on the pickoff signal b (beta plus pickoff noise). The derivative path
+ * is the filtered difference (b - x_f)/tau with x_f' = (b - x_f)/tau, i.e. kd s/(tau s + 1)
+ * acting on b, so the compensator needs no beta_dot measurement. */
+static double filtered_rate(const PigaParameters *p, const double x[PIGA_NX], double pickoff)
 {
-    return (x[X_BETA] - x[X_SERVO_FILT]) / p->servo_tau;
+    return (pickoff - x[X_SERVO_FILT]) / p->servo_tau;
 }
 
-double servo_torque(const PigaParameters *p, const double x[PIGA_NX])
+double servo_torque(const PigaParameters *p, const double x[PIGA_NX], double pickoff)
 {
     if (!p->servo_on)
         return 0.0;
-    return p->servo_kp * x[X_BETA] + p->servo_ki * x[X_SERVO_INT]
-         + p->servo_kd * filtered_beta_rate(p, x);
+    return p->servo_kp * pickoff + p->servo_ki * x[X_SERVO_INT]
+         + p->servo_kd * filtered_rate(p, x, pickoff);
 }
 
-void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX],
+void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX], double pickoff,
                              double xdot[PIGA_NX])
 {
     if (!p->servo_on) {
@@ -23,8 +24,8 @@ void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX],
         xdot[X_SERVO_FILT] = 0.0;
         return;
     }
-    xdot[X_SERVO_INT] = x[X_BETA];
-    xdot[X_SERVO_FILT] = filtered_beta_rate(p, x);
+    xdot[X_SERVO_INT] = pickoff;
+    xdot[X_SERVO_FILT] = filtered_rate(p, x, pickoff);
 }
 
 /* Characteristic polynomial of the loop linearised about beta = 0 (docs/servo.md):

@@ -5,11 +5,12 @@
 
 #include "model.h"
 
-/* Motor torque M_D for the state x (0 when the servo is off). */
-double servo_torque(const PigaParameters *p, const double x[PIGA_NX]);
+/* Motor torque M_D for the compensator states in x and the pickoff signal (beta plus the
+ * pickoff's noise); 0 when the servo is off. */
+double servo_torque(const PigaParameters *p, const double x[PIGA_NX], double pickoff);
 
 /* Derivatives of the compensator states X_SERVO_INT and X_SERVO_FILT (0 when off). */
-void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX],
+void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX], double pickoff,
                              double xdot[PIGA_NX]);
 
 /* 1 if the loop linearised about beta = 0 without base motion is asymptotically stable

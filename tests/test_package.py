@@ -56,7 +56,8 @@ def test_no_glibc_symbol_newer_than_2_17():
     versions = {tuple(int(p) for p in v.split("."))
                 for v in re.findall(r"GLIBC_([0-9.]+)", out)}
     assert versions and max(versions) <= (2, 17), sorted(versions)
-    assert re.search(r"\(GLIBC_2\.2\.5\)\s+pow\b", out)  # pow bound to the old version
+    for name in ("pow", "log"):  # bound to the old versions
+        assert re.search(r"\(GLIBC_2\.2\.5\)\s+%s\b" % name, out), name
 
 
 def test_value_references_in_c_agree_with_xml():

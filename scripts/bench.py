@@ -158,8 +158,13 @@ def c_driver(step, t_end, extra=(), env=None, tag=None, so=SNAP_SO):
     cmd = [DRIVER, "--so", so, "--step", repr(step), "--tend", repr(t_end),
            "--rtol", repr(RTOL), "--ax", repr(AX), "--omega", ",".join(map(repr, OMEGA)),
            "--sample-step", repr(SAMPLE)] + list(extra)
+    return run_with_alpha(cmd, env, tag)
+
+
+def run_with_alpha(cmd, env, tag):
+    """Run a C program; with a tag, also have it write alpha samples and load them."""
     if tag:
-        cmd += ["--alpha-out", alpha_file(tag)]
+        cmd = cmd + ["--alpha-out", alpha_file(tag)]
     r = run_json(cmd, env)
     if tag:
         r["alpha"] = np.loadtxt(alpha_file(tag))
@@ -170,12 +175,7 @@ def bare(out_step, t_end, mode, rtol=RTOL, extra=(), env=None, tag=None):
     cmd = [BARE, "--mode", mode, "--out-step", repr(out_step), "--tend", repr(t_end),
            "--rtol", repr(rtol), "--ax", repr(AX), "--omega", ",".join(map(repr, OMEGA)),
            "--sample-step", repr(max(SAMPLE, out_step))] + list(extra)
-    if tag:
-        cmd += ["--alpha-out", alpha_file(tag)]
-    r = run_json(cmd, env)
-    if tag:
-        r["alpha"] = np.loadtxt(alpha_file(tag))
-    return r
+    return run_with_alpha(cmd, env, tag)
 
 
 def fmpy_run(fmu, step, t_end):

@@ -47,6 +47,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "bench_common.h"
 #include "model.h"
 #include "variables.h"
 

@@ -38,6 +38,7 @@
 
 #include "fmi2Functions.h"
 #include "variables.h"
+#include "bench_common.h"
 
 typedef unsigned long long (*CountFn)(void);
 typedef void (*StatsFn)(void *component, long out[4]);
@@ -74,22 +75,6 @@ static double now(void)
 }
 
 /* A field of /proc/self/status in kB ("VmRSS:" now, "VmHWM:" peak since exec), or -1. */
-static long proc_status_kb(const char *field)
-{
-    FILE *f = fopen("/proc/self/status", "r");
-    char line[256];
-    long kb = -1;
-    const size_t n = strlen(field);
-    if (!f)
-        return -1;
-    while (fgets(line, sizeof line, f))
-        if (!strncmp(line, field, n)) {
-            kb = atol(line + n);
-            break;
-        }
-    fclose(f);
-    return kb;
-}
 
 static void *sym(void *lib, const char *name)
 {

@@ -88,5 +88,14 @@ void instance_start_state(Instance *inst);
 int instance_set_tolerances(Instance *inst);
 /* Output variables from the model state. */
 void instance_update_outputs(Instance *inst);
+/* One encoder reading at a communication point: the count (with its noise, drawn only when
+ * `draw`) and the velocity increment since the previous reading (none when `first`). */
+void instance_encoder_reading(Instance *inst, int first, int draw);
+/* Inputs of the step starting at t; applies base-rate jumps; returns 0 or -1. */
+int instance_load_motion(Instance *inst, double t);
+/* The model's right-hand side and CVODE's messages, for solver_create. */
+int instance_rhs(double t, const double *x, double *xdot, void *user);
+void instance_solver_message(void *user, int is_warning, const char *function,
+                             const char *message);
 
 #endif

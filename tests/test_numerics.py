@@ -75,7 +75,7 @@ def test_fmu_agrees_with_reference_model(fmu, servo_on):
     """All three base rates and angular accelerations non-zero and time-varying, non-zero
     products of inertia, open and closed loop: max deviation below 1e-7 rad over 10 s."""
     params = dict(PRODUCTS, servo_on=servo_on)
-    t_end = 10.0 if servo_on else 3.0
+    t_end = 10.0
     r = simulate(fmu, t_end, 1e-2, params=params, inputs=ramp_inputs_fmu, rtol=1e-12)
     p = dict(ref.PARAMS_DEFAULT)
     p.update({k: fmu.start_value(k) for k in

@@ -274,3 +274,27 @@ def test_master_clock_within_rounding_is_accepted(fmu, log):
     s.doStep(0.1, 1e-4)  # and then k h: differs from the sum by rounding only
     expect_status(lambda: s.doStep(0.1001 + 1e-6, 1e-4), FMI_ERROR, log, "is not the FMU's time")
     s.freeInstance()
+
+
+def test_logger_gets_the_component_environment_back(fmu):
+    from ctypes import c_void_p
+    seen = []
+
+    def log(env, instance_name, status, category, message):
+        seen.append((env, instance_name))
+
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                           fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(log)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    callbacks.componentEnvironment = c_void_p(0x5EED)
+    slave = FMU2Slave(guid=fmu.description.guid, unzipDirectory=fmu.unzipdir,
+                      modelIdentifier="PIGA", instanceName="env-check")
+    slave.instantiate(callbacks=callbacks)
+    with pytest.raises(FMICallException):
+        slave.doStep(0.0, 1e-3)  # refused: logs an error
+    assert seen and all(env == 0x5EED and name == b"env-check" for env, name in seen)
+    slave.freeInstance()

@@ -53,19 +53,18 @@ venv: $(PY)
 FMI_HEADERS = $(shell $(PY) -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))")
 
 # --- the FMU ---------------------------------------------------------------------------------
-$(GEN)/piga_variables.h: modelDescription.xml scripts/gen_variables.py
-	@mkdir -p $(GEN)
-	$(PYTHON3) scripts/gen_variables.py $< $@
+$(GEN)/model_variables.h: modelDescription.xml scripts/gen_variables.py
+	$(PYTHON3) scripts/gen_variables.py $< $(GEN)
 
-$(SO): $(SOURCES) $(HEADERS) $(GEN)/piga_variables.h fmu_src/exports.map | $(PY)
+$(SO): $(SOURCES) $(HEADERS) $(GEN)/model_variables.h fmu_src/exports.map | $(PY)
 	@mkdir -p $(dir $@)
 	gcc $(CFLAGS) -I$(FMI_HEADERS) -I$(GEN) -Ifmu_src -o $@ $(SOURCES) $(LDFLAGS) \
 	    -Wl,-Bstatic $(SUNDIALS_LIBS) -Wl,-Bdynamic -lm
 
-$(FMU): $(SO) modelDescription.xml $(GEN)/piga_variables.h
+$(FMU): $(SO) modelDescription.xml $(GEN)/model_variables.h
 	@rm -rf $(FMUDIR)/sources && mkdir -p $(FMUDIR)/sources
 	cp modelDescription.xml $(FMUDIR)/
-	cp fmu_src/*.c fmu_src/*.h fmu_src/exports.map $(GEN)/piga_variables.h $(FMUDIR)/sources/
+	cp fmu_src/*.c fmu_src/*.h fmu_src/exports.map $(GEN)/model_variables.h $(FMUDIR)/sources/
 	rm -f $@ && cd $(FMUDIR) && $(abspath $(PY)) -m zipfile -c ../PIGA.fmu \
 	    modelDescription.xml binaries sources
 	@echo "built $@"

@@ -7,7 +7,6 @@
 #include <string.h>
 
 #include "instance.h"
-#include "servo.h"
 
 /* States in which each function may be called (standard, section 4.2.4). */
 #define ANY_INSTANCE_STATE                                                                 \
@@ -74,9 +73,9 @@ static int null_argument(Instance *inst, const char *function, const char *arg, 
 
 static const VariableInfo *variable(fmi2ValueReference vr, VariableType type)
 {
-    if (vr >= PIGA_N_VR || !PIGA_VARIABLES[vr].name || PIGA_VARIABLES[vr].type != type)
+    if (vr >= MODEL_N_VR || !MODEL_VARIABLES[vr].name || MODEL_VARIABLES[vr].type != type)
         return NULL;
-    return &PIGA_VARIABLES[vr];
+    return &MODEL_VARIABLES[vr];
 }
 
 static const char *type_name(VariableType type)
@@ -86,28 +85,24 @@ static const char *type_name(VariableType type)
 
 static void set_start_values(Instance *inst)
 {
-    for (int vr = 0; vr < PIGA_N_VR; vr++) {
+    for (int vr = 0; vr < MODEL_N_VR; vr++) {
         inst->real[vr] = 0.0;
         inst->boolean[vr] = fmi2False;
         inst->integer[vr] = 0;
-        if (!PIGA_VARIABLES[vr].name)
+        if (!MODEL_VARIABLES[vr].name)
             continue;
-        if (PIGA_VARIABLES[vr].type == TYPE_REAL)
-            inst->real[vr] = PIGA_VARIABLES[vr].start;
-        else if (PIGA_VARIABLES[vr].type == TYPE_BOOLEAN)
-            inst->boolean[vr] = PIGA_VARIABLES[vr].start != 0.0 ? fmi2True : fmi2False;
+        if (MODEL_VARIABLES[vr].type == TYPE_REAL)
+            inst->real[vr] = MODEL_VARIABLES[vr].start;
+        else if (MODEL_VARIABLES[vr].type == TYPE_BOOLEAN)
+            inst->boolean[vr] = MODEL_VARIABLES[vr].start != 0.0 ? fmi2True : fmi2False;
         else
-            inst->integer[vr] = (fmi2Integer)PIGA_VARIABLES[vr].start;
+            inst->integer[vr] = (fmi2Integer)MODEL_VARIABLES[vr].start;
     }
     inst->time = inst->start_time = inst->last_successful_time = 0.0;
     inst->stop_time = 0.0;
     inst->stop_time_defined = 0;
     inst->rtol = DEFAULT_RELATIVE_TOLERANCE;
-    inst->solver_restart = 1;
-    memset(&inst->motion, 0, sizeof inst->motion);
-    inst->motion_started = 0;
-    instance_load_parameters(inst);
-    instance_start_state(inst);
+    model_reset(inst);
 }
 
 /* --- instantiation and lifetime -------------------------------------------------------- */
@@ -143,9 +138,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         log_error(&probe, "fmi2Instantiate: this FMU supports Co-Simulation only");
         return NULL;
     }
-    if (!fmuGUID || strcmp(fmuGUID, PIGA_GUID) != 0) {
+    if (!fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0) {
         log_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s",
-                  fmuGUID ? fmuGUID : "(NULL)", PIGA_GUID);
+                  fmuGUID ? fmuGUID : "(NULL)", MODEL_GUID);
         return NULL;
     }
     Instance *inst = functions->allocateMemory(1, sizeof *inst);
@@ -159,10 +154,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     inst->name = functions->allocateMemory(strlen(instanceName) + 1, 1);
     if (inst->name)
         strcpy(inst->name, instanceName);
-    inst->solver = solver_create(PIGA_NX, instance_rhs, instance_solver_message, inst);
-    if (!inst->name || !inst->solver) {
+    if (!inst->name || model_create(inst) != 0) {
         log_error(&probe, "fmi2Instantiate: out of memory");
-        solver_free(inst->solver);
+        model_free(inst);
         if (inst->name)
             functions->freeMemory(inst->name);
         functions->freeMemory(inst);
@@ -179,7 +173,7 @@ void fmi2FreeInstance(fmi2Component c)
     Instance *inst = c;
     if (instance_call_refused(inst, "fmi2FreeInstance", MASK_FreeInstance))
         return;
-    solver_free(inst->solver);
+    model_free(inst);
     inst->cb.freeMemory(inst->name);
     inst->cb.freeMemory(inst);
 }
@@ -249,37 +243,9 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
     Instance *inst = c;
     if (instance_call_refused(inst, "fmi2ExitInitializationMode", MASK_ExitInitializationMode))
         return fmi2Error;
-    char msg[512];
-    int warned = 0;
-    instance_load_parameters(inst);
-    if (piga_check_parameters(&inst->params, msg, sizeof msg, &warned) != 0) {
-        log_error(inst, "fmi2ExitInitializationMode: %s", msg);
-        inst->state = ST_ERROR;
-        return fmi2Error;
-    }
-    if (warned)
-        log_warning(inst, "fmi2ExitInitializationMode: %s", msg);
-    if (inst->params.servo_on && !servo_linear_loop_stable(&inst->params)) {
-        log_warning(inst, "fmi2ExitInitializationMode: the servo loop with these gains and "
-                    "c_Y2 = %g is unstable about beta = 0 (Routh-Hurwitz on the linearised "
-                    "loop, docs/servo.md); expect beta to diverge", inst->params.c_Y2);
-        warned = 1;
-    }
-    instance_start_state(inst);
-    int flag = instance_set_tolerances(inst);
-    if (flag != 0) {
-        log_error(inst, "fmi2ExitInitializationMode: CVODE tolerances refused (%s)",
-                  solver_flag_name(flag));
-        inst->state = ST_ERROR;
-        return fmi2Error;
-    }
-    inst->solver_restart = 1;
-    inst->motion_started = 0;  /* the base rate at the start is the initial condition */
-    noise_seed(&inst->noise, inst->params.noise_seed);
-    instance_encoder_reading(inst, 1, 1);
-    instance_update_outputs(inst);
-    inst->state = ST_STEP_COMPLETE;
-    return warned ? fmi2Warning : fmi2OK;
+    const fmi2Status status = model_exit_initialization(inst);
+    inst->state = status == fmi2Error ? ST_ERROR : ST_STEP_COMPLETE;
+    return status;
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
@@ -303,19 +269,6 @@ fmi2Status fmi2Reset(fmi2Component c)
 
 /* --- variable access ------------------------------------------------------------------- */
 
-/* Outputs in initialization mode follow the parameters set so far; before the first step,
- * a_comp follows the inputs set so far. */
-static void refresh_for_get(Instance *inst)
-{
-    if (inst->state == ST_INITIALIZATION_MODE) {
-        instance_load_parameters(inst);
-        instance_start_state(inst);
-        instance_encoder_reading(inst, 1, 0);
-    }
-    if (inst->state == ST_INITIALIZATION_MODE || !inst->motion_started)
-        instance_update_outputs(inst);
-}
-
 static fmi2Status get_values(Instance *inst, const char *function, VariableType type,
                              const fmi2ValueReference vr[], size_t nvr, void *value)
 {
@@ -332,7 +285,7 @@ static fmi2Status get_values(Instance *inst, const char *function, VariableType 
                       (unsigned)vr[i], type_name(type));
             return fmi2Error;
         }
-    refresh_for_get(inst);
+    model_refresh(inst);
     for (size_t i = 0; i < nvr; i++) {
         if (type == TYPE_REAL)
             ((fmi2Real *)value)[i] = inst->real[vr[i]];
@@ -536,37 +489,16 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                   inst->stop_time);
         return fmi2Error;
     }
-    if (instance_load_motion(inst, inst->time) != 0) {
-        log_error(inst, "fmi2DoStep: singular mass matrix at t = %.17g", inst->time);
+    double reached = inst->time;
+    const fmi2Status status = model_do_step(inst, t_end, &reached);
+    if (status == fmi2Error) {
         inst->state = ST_ERROR;
         return fmi2Error;
     }
-    if (inst->solver_restart) {
-        int flag = solver_reinit(inst->solver, inst->time, inst->x);
-        if (flag != 0) {
-            log_error(inst, "fmi2DoStep: CVodeReInit failed (%s)", solver_flag_name(flag));
-            inst->state = ST_ERROR;
-            return fmi2Error;
-        }
-        log_event(inst, "fmi2DoStep: solver restarted at t = %.17g", inst->time);
-        inst->solver_restart = 0;
-    }
-    double reached = inst->time;
-    int flag = solver_advance(inst->solver, t_end, inst->x, &reached);
-    if (flag != 0) {
-        log_discard(inst, "fmi2DoStep: CVODE stopped at t = %.17g before %.17g (%s)", reached,
-                    t_end, solver_flag_name(flag));
-        inst->time = inst->last_successful_time = reached;
-        inst->solver_restart = 1;
-        instance_encoder_reading(inst, 0, 1);
-        instance_update_outputs(inst);
+    inst->time = inst->last_successful_time = status == fmi2OK ? t_end : reached;
+    if (status == fmi2Discard)
         inst->state = ST_STEP_FAILED;
-        return fmi2Discard;
-    }
-    inst->time = inst->last_successful_time = t_end;
-    instance_encoder_reading(inst, 0, 1);
-    instance_update_outputs(inst);
-    return fmi2OK;
+    return status;
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)

@@ -2,16 +2,16 @@
  * the same fixed layout in memory and when serialized (no pointers, a versioned header and a
  * checksum, so a truncated, corrupted or foreign blob is recognised and refused).
  *
- * Taking or restoring a snapshot restarts CVODE at that time point in both the original and
- * the restored instance, so a run continued from a restored state is bit-identical to the
- * run that took the snapshot. */
+ * The model's hooks (instance.h) make taking and restoring a snapshot consistent: PIGA
+ * restarts CVODE at that time point in both the original and the restored instance, so a run
+ * continued from a restored state is bit-identical to the run that took the snapshot. */
 #include <stdint.h>
 #include <string.h>
 
 #include "instance.h"
 
 #define SNAPSHOT_MAGIC 0x41474950u  /* "PIGA" little-endian */
-#define SNAPSHOT_VERSION 3u
+#define SNAPSHOT_VERSION 4u
 
 typedef struct {
     uint32_t magic, version;
@@ -21,14 +21,12 @@ typedef struct {
 
 typedef struct {
     SnapshotHeader header;
-    int32_t state, stop_time_defined, solver_restart, motion_started;
+    int32_t state, stop_time_defined;
     double time, start_time, stop_time, last_successful_time, rtol;
-    uint64_t noise_state;
-    double x[PIGA_NX];
-    BaseMotion motion;
-    double real[PIGA_N_VR];
-    int32_t boolean[PIGA_N_VR];
-    int32_t integer[PIGA_N_VR];
+    ModelData model;  /* the model's data: plain values by its definition (model_data.h) */
+    double real[MODEL_N_VR];
+    int32_t boolean[MODEL_N_VR];
+    int32_t integer[MODEL_N_VR];
 } Snapshot;
 
 static uint64_t fnv1a(const void *data, size_t n)
@@ -57,18 +55,15 @@ static void capture(Instance *inst, Snapshot *s)
     memset(s, 0, sizeof *s);
     s->state = (int32_t)inst->state;
     s->stop_time_defined = inst->stop_time_defined;
-    s->solver_restart = 1;
-    s->motion_started = inst->motion_started;
+    model_snapshot_taken(inst);  /* before the copy: the snapshot and the original agree */
+    memcpy(&s->model, &inst->model, sizeof s->model);
     s->time = inst->time;
     s->start_time = inst->start_time;
     s->stop_time = inst->stop_time;
     s->last_successful_time = inst->last_successful_time;
     s->rtol = inst->rtol;
-    s->noise_state = inst->noise.state;
-    memcpy(s->x, inst->x, sizeof s->x);
-    s->motion = inst->motion;
     memcpy(s->real, inst->real, sizeof s->real);
-    for (int i = 0; i < PIGA_N_VR; i++) {
+    for (int i = 0; i < MODEL_N_VR; i++) {
         s->boolean[i] = inst->boolean[i];
         s->integer[i] = inst->integer[i];
     }
@@ -76,7 +71,6 @@ static void capture(Instance *inst, Snapshot *s)
     s->header.version = SNAPSHOT_VERSION;
     s->header.size = sizeof *s;
     s->header.checksum = payload_checksum(s);
-    inst->solver_restart = 1;  /* the original continues exactly as a restored copy would */
 }
 
 static int valid_state(int32_t state)
@@ -106,22 +100,17 @@ static void restore(Instance *inst, const Snapshot *s)
 {
     inst->state = (InstanceState)s->state;
     inst->stop_time_defined = s->stop_time_defined;
-    inst->solver_restart = 1;
-    inst->motion_started = s->motion_started != 0;
+    memcpy(&inst->model, &s->model, sizeof inst->model);
     inst->time = s->time;
     inst->start_time = s->start_time;
     inst->stop_time = s->stop_time;
     inst->last_successful_time = s->last_successful_time;
     inst->rtol = s->rtol;
-    inst->noise.state = s->noise_state;
-    memcpy(inst->x, s->x, sizeof s->x);
-    inst->motion = s->motion;
     memcpy(inst->real, s->real, sizeof s->real);
-    for (int i = 0; i < PIGA_N_VR; i++) {
+    for (int i = 0; i < MODEL_N_VR; i++) {
         inst->boolean[i] = s->boolean[i] ? fmi2True : fmi2False;
         inst->integer[i] = s->integer[i];
     }
-    instance_load_parameters(inst);
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
@@ -160,15 +149,9 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
         return fmi2Error;
     }
     restore(inst, FMUstate);
-    if (inst->state & (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)) {
-        int flag = instance_set_tolerances(inst);
-        if (flag != 0) {
-            log_error(inst, "fmi2SetFMUstate: CVODE tolerances refused (%s)",
-                      solver_flag_name(flag));
-            inst->state = ST_ERROR;
-            return fmi2Error;
-        }
-        instance_update_outputs(inst);
+    if (model_restored(inst) != 0) {
+        inst->state = ST_ERROR;
+        return fmi2Error;
     }
     log_event(inst, "fmi2SetFMUstate: restored t = %.17g", inst->time);
     return fmi2OK;

@@ -1,13 +1,13 @@
-/* One FMU instance: FMI state machine, variable values, model state and its solver.
+/* One FMU instance of the shared FMI layer (fmi2_api.c, fmu_state.c, logging.c): the FMI
+ * state machine, the variable values and the model's own data, which each model defines in
+ * its model_data.h and drives through the hooks declared below (its model_glue.c).
  * Nothing here is global: any number of instances may live in one process. */
-#ifndef PIGA_INSTANCE_H
-#define PIGA_INSTANCE_H
+#ifndef FMU_INSTANCE_H
+#define FMU_INSTANCE_H
 
 #include "fmi2Functions.h"
 
-#include "model.h"
-#include "noise.h"
-#include "solver.h"
+#include "model_data.h"
 #include "variables.h"
 
 /* FMI 2.0 Co-Simulation states (standard section 4.2.4), as bits for call masks. */
@@ -49,21 +49,16 @@ typedef struct {
     InstanceState state;
     unsigned log_enabled;  /* LogCategory bits */
 
-    double real[PIGA_N_VR];
-    fmi2Boolean boolean[PIGA_N_VR];
-    fmi2Integer integer[PIGA_N_VR];
+    double real[MODEL_N_VR];
+    fmi2Boolean boolean[MODEL_N_VR];
+    fmi2Integer integer[MODEL_N_VR];
 
     double time, start_time, stop_time, last_successful_time;
     int stop_time_defined;
     double rtol;
 
-    PigaParameters params;    /* fixed after initialization */
-    double x[PIGA_NX];        /* model state at `time` */
-    BaseMotion motion;        /* inputs of the current communication step */
-    int motion_started;       /* motion holds the previous step's inputs */
-    int solver_restart;       /* state or inputs jumped since the last step */
-    NoiseGenerator noise;     /* pickoff and encoder noise */
-    Solver *solver;
+    ModelData model;          /* all of the model's state: part of FMU states, no pointers */
+    ModelResources res;       /* created once per instance, not part of FMU states */
 } Instance;
 
 void log_message(Instance *inst, fmi2Status status, LogCategory category, const char *fmt,
@@ -80,22 +75,23 @@ int instance_call_refused(Instance *inst, const char *function, unsigned allowed
 /* Name of a log category for fmi2SetDebugLogging; returns 0 if unknown. */
 unsigned log_category_from_name(const char *name);
 
-/* Values of the model's parameters and inputs from the variable table. */
-void instance_load_parameters(Instance *inst);
-/* Model state from the *_start parameters (initialization mode). */
-void instance_start_state(Instance *inst);
-/* CVODE tolerances from inst->rtol; returns 0 or a CVODE flag. */
-int instance_set_tolerances(Instance *inst);
-/* Output variables from the model state. */
-void instance_update_outputs(Instance *inst);
-/* One encoder reading at a communication point: the count (with its noise, drawn only when
- * `draw`) and the velocity increment since the previous reading (none when `first`). */
-void instance_encoder_reading(Instance *inst, int first, int draw);
-/* Inputs of the step starting at t; applies base-rate jumps; returns 0 or -1. */
-int instance_load_motion(Instance *inst, double t);
-/* The model's right-hand side and CVODE's messages, for solver_create. */
-int instance_rhs(double t, const double *x, double *xdot, void *user);
-void instance_solver_message(void *user, int is_warning, const char *function,
-                             const char *message);
+/* --- model hooks: what the shared FMI layer asks of a model (model_glue.c) ------------- */
+
+/* Create / free the per-instance resources; create returns 0, or -1 when out of memory. */
+int model_create(Instance *inst);
+void model_free(Instance *inst);
+/* The model's part of the start values (fmi2Instantiate, fmi2Reset). */
+void model_reset(Instance *inst);
+/* Bring outputs up to date before fmi2Get* (e.g. in initialization mode). */
+void model_refresh(Instance *inst);
+/* Check the parameters and prepare the first step; logs, returns OK, Warning or Error. */
+fmi2Status model_exit_initialization(Instance *inst);
+/* Advance from inst->time to t_end; *reached is where the model got to. Logs its failures
+ * and returns fmi2OK, fmi2Discard (stopped early) or fmi2Error (unusable). */
+fmi2Status model_do_step(Instance *inst, double t_end, double *reached);
+/* After fmi2GetFMUstate took a snapshot (called before the copy) and after
+ * fmi2SetFMUstate restored one; restored returns 0, or -1 after logging. */
+void model_snapshot_taken(Instance *inst);
+int model_restored(Instance *inst);
 
 #endif

@@ -6,14 +6,15 @@
 
 #include "instance.h"
 #include "servo.h"
+#include "solver.h"
 
 /* Absolute tolerance of state i is rtol * STATE_NOMINAL[i]. */
 static const double STATE_NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
 
-void instance_load_parameters(Instance *inst)
+static void instance_load_parameters(Instance *inst)
 {
     const double *r = inst->real;
-    PigaParameters *p = &inst->params;
+    PigaParameters *p = &inst->model.params;
     p->m = r[VR_m]; p->l = r[VR_l]; p->H = r[VR_H];
     p->J_X1 = r[VR_J_X1]; p->J_Y1 = r[VR_J_Y1]; p->J_Z1 = r[VR_J_Z1];
     p->J_X1Y1 = r[VR_J_X1Y1]; p->J_X1Z1 = r[VR_J_X1Z1]; p->J_Y1Z1 = r[VR_J_Y1Z1];
@@ -29,22 +30,24 @@ void instance_load_parameters(Instance *inst)
     p->noise_seed = inst->integer[VR_noise_seed];
 }
 
-void instance_start_state(Instance *inst)
+static void instance_start_state(Instance *inst)
 {
-    inst->x[X_ALPHA] = inst->real[VR_alpha_start];
-    inst->x[X_ALPHA_DOT] = inst->real[VR_alpha_dot_start];
-    inst->x[X_BETA] = inst->real[VR_beta_start];
-    inst->x[X_BETA_DOT] = inst->real[VR_beta_dot_start];
-    inst->x[X_SERVO_INT] = 0.0;
-    inst->x[X_SERVO_FILT] = inst->real[VR_beta_start];  /* derivative path starts at rest */
+    inst->model.x[X_ALPHA] = inst->real[VR_alpha_start];
+    inst->model.x[X_ALPHA_DOT] = inst->real[VR_alpha_dot_start];
+    inst->model.x[X_BETA] = inst->real[VR_beta_start];
+    inst->model.x[X_BETA_DOT] = inst->real[VR_beta_dot_start];
+    inst->model.x[X_SERVO_INT] = 0.0;
+    inst->model.x[X_SERVO_FILT] = inst->real[VR_beta_start];  /* derivative path starts at rest */
 }
 
-void instance_encoder_reading(Instance *inst, int first, int draw)
+/* One encoder reading at a communication point: the count (with its noise, drawn only when
+ * `draw`) and the velocity increment since the previous reading (none when `first`). */
+static void instance_encoder_reading(Instance *inst, int first, int draw)
 {
-    const PigaParameters *p = &inst->params;
+    const PigaParameters *p = &inst->model.params;
     const double noise = draw && p->encoder_noise > 0.0
-                       ? p->encoder_noise * noise_normal(&inst->noise) : 0.0;
-    const int32_t now = piga_encoder_reading(p, inst->x[X_ALPHA], noise);
+                       ? p->encoder_noise * noise_normal(&inst->model.noise) : 0.0;
+    const int32_t now = piga_encoder_reading(p, inst->model.x[X_ALPHA], noise);
     const int32_t before = first ? now : inst->integer[VR_pulses];
     const uint32_t diff = (uint32_t)now - (uint32_t)before;  /* exact across the 2^32 wrap */
     int32_t counts;
@@ -54,16 +57,16 @@ void instance_encoder_reading(Instance *inst, int first, int draw)
         ? counts * (6.283185307179586 / p->counts_per_rev) * p->H / (p->m * p->l) : 0.0;
 }
 
-void instance_update_outputs(Instance *inst)
+static void instance_update_outputs(Instance *inst)
 {
-    const double *x = inst->x;
-    const double scale = inst->params.H / (inst->params.m * inst->params.l);
+    const double *x = inst->model.x;
+    const double scale = inst->model.params.H / (inst->model.params.m * inst->model.params.l);
     inst->real[VR_alpha] = x[X_ALPHA];
     inst->real[VR_alpha_dot] = x[X_ALPHA_DOT];
     inst->real[VR_beta] = x[X_BETA];
     inst->real[VR_beta_dot] = x[X_BETA_DOT];
-    const double pickoff = x[X_BETA] + inst->motion.pickoff_noise;
-    inst->real[VR_M_D] = servo_torque(&inst->params, x, pickoff);
+    const double pickoff = x[X_BETA] + inst->model.motion.pickoff_noise;
+    inst->real[VR_M_D] = servo_torque(&inst->model.params, x, pickoff);
     inst->real[VR_beta_pickoff] = pickoff;
     inst->real[VR_V_ind] = scale * x[X_ALPHA];
     inst->real[VR_a_ind] = scale * x[X_ALPHA_DOT];
@@ -72,10 +75,10 @@ void instance_update_outputs(Instance *inst)
     static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
     static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
     static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
-    const BaseMotion *u = &inst->motion;
+    const BaseMotion *u = &inst->model.motion;
     double omega[3], domega[3], a[3];
     for (int i = 0; i < 3; i++) {
-        if (inst->motion_started) {
+        if (inst->model.motion_started) {
             omega[i] = u->omega_k[i] + u->domega[i] * (inst->time - u->t_k);
             domega[i] = u->domega[i];
             a[i] = u->a[i];
@@ -85,13 +88,13 @@ void instance_update_outputs(Instance *inst)
             a[i] = inst->real[a_vr[i]];
         }
     }
-    inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->params, x, omega, domega, a);
+    inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->model.params, x, omega, domega, a);
 }
 
-int instance_rhs(double t, const double *x, double *xdot, void *user)
+static int instance_rhs(double t, const double *x, double *xdot, void *user)
 {
     Instance *inst = user;
-    if (piga_derivatives(&inst->params, &inst->motion, t, x, xdot) != 0)
+    if (piga_derivatives(&inst->model.params, &inst->model.motion, t, x, xdot) != 0)
         return -1;
     for (int i = 0; i < PIGA_NX; i++)
         if (!isfinite(xdot[i]))
@@ -99,14 +102,14 @@ int instance_rhs(double t, const double *x, double *xdot, void *user)
     return 0;
 }
 
-int instance_set_tolerances(Instance *inst)
+static int instance_set_tolerances(Instance *inst)
 {
-    return solver_set_tolerances(inst->solver, inst->rtol, STATE_NOMINAL);
+    return solver_set_tolerances(inst->res.solver, inst->rtol, STATE_NOMINAL);
 }
 
 /* CVODE explains its failures before fmi2DoStep returns fmi2Discard. */
-void instance_solver_message(void *user, int is_warning, const char *function,
-                             const char *message)
+static void instance_solver_message(void *user, int is_warning, const char *function,
+                                    const char *message)
 {
     if (is_warning)
         log_warning((Instance *)user, "CVODE %s: %s", function, message);
@@ -121,12 +124,12 @@ void instance_solver_message(void *user, int is_warning, const char *function,
  * consistent with its derivative over many steps, not only within one. Continuous inputs
  * (constant, or a rate ramp with constant domega_*) need no restart. Returns 0, or -1 if the
  * jump cannot be computed. */
-int instance_load_motion(Instance *inst, double t)
+static int instance_load_motion(Instance *inst, double t)
 {
     const double *r = inst->real;
-    BaseMotion *u = &inst->motion;
+    BaseMotion *u = &inst->model.motion;
     const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
-    if (inst->motion_started) {
+    if (inst->model.motion_started) {
         double jump[3];
         int jumped = 0;
         for (int i = 0; i < 3; i++) {
@@ -139,9 +142,9 @@ int instance_load_motion(Instance *inst, double t)
             jumped |= jump[i] != 0.0;
         }
         if (jumped) {
-            if (piga_rate_jump(&inst->params, inst->x, jump) != 0)
+            if (piga_rate_jump(&inst->model.params, inst->model.x, jump) != 0)
                 return -1;
-            inst->solver_restart = 1;
+            inst->model.solver_restart = 1;
         }
     }
     const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
@@ -150,18 +153,139 @@ int instance_load_motion(Instance *inst, double t)
      * which may have stepped past t with the old inputs, restarts from the state at t. */
     for (int i = 0; i < 3; i++)
         if (a_new[i] != u->a[i] || domega_new[i] != u->domega[i])
-            inst->solver_restart = 1;
+            inst->model.solver_restart = 1;
     for (int i = 0; i < 3; i++) {
         u->a[i] = a_new[i];
         u->omega_k[i] = omega_new[i];
         u->domega[i] = domega_new[i];
     }
-    if (inst->params.pickoff_noise > 0.0) {  /* a new sample held over this step */
-        u->pickoff_noise = inst->params.pickoff_noise * noise_normal(&inst->noise);
-        inst->solver_restart = 1;
+    if (inst->model.params.pickoff_noise > 0.0) {  /* a new sample held over this step */
+        u->pickoff_noise = inst->model.params.pickoff_noise * noise_normal(&inst->model.noise);
+        inst->model.solver_restart = 1;
     }
     u->t_k = t;
-    inst->motion_started = 1;
+    inst->model.motion_started = 1;
     return 0;
 }
 
+
+/* --- hooks of the shared FMI layer (instance.h) ----------------------------------------- */
+
+int model_create(Instance *inst)
+{
+    inst->res.solver = solver_create(PIGA_NX, instance_rhs, instance_solver_message, inst);
+    return inst->res.solver ? 0 : -1;
+}
+
+void model_free(Instance *inst)
+{
+    solver_free(inst->res.solver);
+    inst->res.solver = NULL;
+}
+
+void model_reset(Instance *inst)
+{
+    inst->model.solver_restart = 1;
+    memset(&inst->model.motion, 0, sizeof inst->model.motion);
+    inst->model.motion_started = 0;
+    instance_load_parameters(inst);
+    instance_start_state(inst);
+}
+
+/* Outputs in initialization mode follow the parameters set so far; before the first step,
+ * a_comp follows the inputs set so far. */
+void model_refresh(Instance *inst)
+{
+    if (inst->state == ST_INITIALIZATION_MODE) {
+        instance_load_parameters(inst);
+        instance_start_state(inst);
+        instance_encoder_reading(inst, 1, 0);
+    }
+    if (inst->state == ST_INITIALIZATION_MODE || !inst->model.motion_started)
+        instance_update_outputs(inst);
+}
+
+fmi2Status model_exit_initialization(Instance *inst)
+{
+    char msg[512];
+    int warned = 0;
+    PigaParameters *p = &inst->model.params;
+    instance_load_parameters(inst);
+    if (piga_check_parameters(p, msg, sizeof msg, &warned) != 0) {
+        log_error(inst, "fmi2ExitInitializationMode: %s", msg);
+        return fmi2Error;
+    }
+    if (warned)
+        log_warning(inst, "fmi2ExitInitializationMode: %s", msg);
+    if (p->servo_on && !servo_linear_loop_stable(p)) {
+        log_warning(inst, "fmi2ExitInitializationMode: the servo loop with these gains and "
+                    "c_Y2 = %g is unstable about beta = 0 (Routh-Hurwitz on the linearised "
+                    "loop, docs/servo.md); expect beta to diverge", p->c_Y2);
+        warned = 1;
+    }
+    instance_start_state(inst);
+    const int flag = instance_set_tolerances(inst);
+    if (flag != 0) {
+        log_error(inst, "fmi2ExitInitializationMode: CVODE tolerances refused (%s)",
+                  solver_flag_name(flag));
+        return fmi2Error;
+    }
+    inst->model.solver_restart = 1;
+    inst->model.motion_started = 0;  /* the base rate at the start is the initial condition */
+    noise_seed(&inst->model.noise, p->noise_seed);
+    instance_encoder_reading(inst, 1, 1);
+    instance_update_outputs(inst);
+    return warned ? fmi2Warning : fmi2OK;
+}
+
+fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
+{
+    ModelData *m = &inst->model;
+    if (instance_load_motion(inst, inst->time) != 0) {
+        log_error(inst, "fmi2DoStep: singular mass matrix at t = %.17g", inst->time);
+        return fmi2Error;
+    }
+    if (m->solver_restart) {
+        const int flag = solver_reinit(inst->res.solver, inst->time, m->x);
+        if (flag != 0) {
+            log_error(inst, "fmi2DoStep: CVodeReInit failed (%s)", solver_flag_name(flag));
+            return fmi2Error;
+        }
+        log_event(inst, "fmi2DoStep: solver restarted at t = %.17g", inst->time);
+        m->solver_restart = 0;
+    }
+    const int flag = solver_advance(inst->res.solver, t_end, m->x, reached);
+    instance_encoder_reading(inst, 0, 1);
+    if (flag != 0) {
+        log_discard(inst, "fmi2DoStep: CVODE stopped at t = %.17g before %.17g (%s)",
+                    *reached, t_end, solver_flag_name(flag));
+        m->solver_restart = 1;
+        inst->time = *reached;  /* outputs belong to the time reached */
+        instance_update_outputs(inst);
+        return fmi2Discard;
+    }
+    inst->time = t_end;
+    instance_update_outputs(inst);
+    return fmi2OK;
+}
+
+/* A snapshot restarts CVODE in the original too, so a restored copy continues bit-identically. */
+void model_snapshot_taken(Instance *inst)
+{
+    inst->model.solver_restart = 1;
+}
+
+int model_restored(Instance *inst)
+{
+    inst->model.solver_restart = 1;
+    if (inst->state & (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)) {
+        const int flag = instance_set_tolerances(inst);
+        if (flag != 0) {
+            log_error(inst, "fmi2SetFMUstate: CVODE tolerances refused (%s)",
+                      solver_flag_name(flag));
+            return -1;
+        }
+        instance_update_outputs(inst);
+    }
+    return 0;
+}

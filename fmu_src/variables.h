@@ -17,6 +17,6 @@ typedef struct {
     double start;          /* Booleans: 0.0 or 1.0 */
 } VariableInfo;
 
-#include "piga_variables.h"
+#include "model_variables.h"  /* generated from the model's modelDescription.xml */
 
 #endif

@@ -11,7 +11,7 @@ from fmpy.validation import validate_fmu
 from piga_fmu import DEFAULT_FMU, REPO
 
 SO = os.path.join(REPO, "build", "fmu", "binaries", "linux64", "PIGA.so")
-HEADER = os.path.join(REPO, "build", "gen", "piga_variables.h")
+HEADER = os.path.join(REPO, "build", "gen", "model_variables.h")
 
 FMI2_CS_FUNCTIONS = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate
 fmi2FreeInstance fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode

@@ -69,7 +69,35 @@ $(FMU): $(SO) modelDescription.xml $(GEN)/model_variables.h
 	    modelDescription.xml binaries sources
 	@echo "built $@"
 
-fmu: system-deps $(FMU)
+
+# --- BaseMotion: a second model behind the same FMI layer ----------------------------------
+BM_SRC  := fmu_src/basemotion
+BM_GEN  := $(BUILD)/gen_basemotion
+BM_DIR  := $(BUILD)/fmu_basemotion
+BM_SO   := $(BM_DIR)/binaries/linux64/BaseMotion.so
+BM_FMU  := $(BUILD)/BaseMotion.fmu
+FMI_LAYER := fmu_src/fmi2_api.c fmu_src/fmu_state.c fmu_src/logging.c fmu_src/glibc_compat.c
+
+$(BM_GEN)/model_variables.h: $(BM_SRC)/modelDescription.xml scripts/gen_variables.py
+	$(PYTHON3) scripts/gen_variables.py $< $(BM_GEN)
+
+# -I order: the model's own directory first, so its model_data.h is the one instance.h gets
+$(BM_SO): $(FMI_LAYER) $(HEADERS) $(wildcard $(BM_SRC)/*.c $(BM_SRC)/*.h) \
+          $(BM_GEN)/model_variables.h fmu_src/exports.map | $(PY)
+	@mkdir -p $(dir $@)
+	gcc $(CFLAGS) -I$(FMI_HEADERS) -I$(BM_GEN) -I$(BM_SRC) -Ifmu_src -o $@ $(FMI_LAYER) \
+	    $(wildcard $(BM_SRC)/*.c) $(LDFLAGS) -lm
+
+$(BM_FMU): $(BM_SO) $(BM_SRC)/modelDescription.xml
+	@rm -rf $(BM_DIR)/sources && mkdir -p $(BM_DIR)/sources
+	cp $(BM_SRC)/modelDescription.xml $(BM_DIR)/
+	cp $(FMI_LAYER) fmu_src/instance.h fmu_src/variables.h fmu_src/exports.map \
+	    $(BM_SRC)/*.c $(BM_SRC)/*.h $(BM_GEN)/model_variables.h $(BM_DIR)/sources/
+	rm -f $@ && cd $(BM_DIR) && $(abspath $(PY)) -m zipfile -c ../BaseMotion.fmu \
+	    modelDescription.xml binaries sources
+	@echo "built $@"
+
+fmu: system-deps $(FMU) $(BM_FMU)
 
 # --- main job and tests ----------------------------------------------------------------------
 demo: fmu

@@ -7,7 +7,7 @@
 
 #include "fmi2Functions.h"
 
-#include "model_data.h"
+#include <model_data.h>  /* the model's: angle brackets, so the -I order of its build decides */
 #include "variables.h"
 
 /* FMI 2.0 Co-Simulation states (standard section 4.2.4), as bits for call masks. */

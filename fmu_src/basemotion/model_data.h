@@ -1,0 +1,15 @@
+/* BaseMotion's per-instance data for the shared FMI layer (see ../instance.h). */
+#ifndef BASEMOTION_MODEL_DATA_H
+#define BASEMOTION_MODEL_DATA_H
+
+#include "basemotion.h"
+
+typedef struct {
+    BaseMotionParameters params;
+} ModelData;
+
+typedef struct {
+    int unused;  /* BaseMotion needs no per-instance resources */
+} ModelResources;
+
+#endif

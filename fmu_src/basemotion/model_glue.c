@@ -1,0 +1,91 @@
+/* BaseMotion behind the shared FMI layer: parameters from the variable table, profile values
+ * into the outputs. There is nothing to integrate: every output is a closed-form function of
+ * time, evaluated at the communication points. */
+#include <string.h>
+
+#include "instance.h"
+
+static void load_parameters(Instance *inst)
+{
+    const double *r = inst->real;
+    BaseMotionParameters *p = &inst->model.params;
+    p->profile = inst->integer[VR_profile];
+    p->a[0] = r[VR_a_x]; p->a[1] = r[VR_a_y]; p->a[2] = r[VR_a_z];
+    p->omega[0] = r[VR_omega_x]; p->omega[1] = r[VR_omega_y]; p->omega[2] = r[VR_omega_z];
+    p->rate = r[VR_rate]; p->rate_accel = r[VR_rate_accel];
+    p->amplitude = r[VR_amplitude]; p->frequency = r[VR_frequency]; p->phase = r[VR_phase];
+    p->axis = inst->integer[VR_axis];
+    p->g = r[VR_g]; p->latitude = r[VR_latitude]; p->earth_rate = r[VR_earth_rate];
+}
+
+/* Outputs at the instance's time; the profile time starts at the experiment's start. */
+static void update_outputs(Instance *inst)
+{
+    double a[3], w[3], dw[3];
+    basemotion_evaluate(&inst->model.params, inst->time - inst->start_time, a, w, dw);
+    static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
+    static const int w_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
+    static const int dw_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
+    for (int i = 0; i < 3; i++) {
+        inst->real[a_vr[i]] = a[i];
+        inst->real[w_vr[i]] = w[i];
+        inst->real[dw_vr[i]] = dw[i];
+    }
+}
+
+int model_create(Instance *inst)
+{
+    (void)inst;
+    return 0;
+}
+
+void model_free(Instance *inst)
+{
+    (void)inst;
+}
+
+void model_reset(Instance *inst)
+{
+    load_parameters(inst);
+}
+
+void model_refresh(Instance *inst)
+{
+    if (inst->state == ST_INITIALIZATION_MODE) {
+        load_parameters(inst);
+        if (basemotion_check(&inst->model.params, (char[8]){0}, 8) == 0)
+            update_outputs(inst);
+    }
+}
+
+fmi2Status model_exit_initialization(Instance *inst)
+{
+    char msg[256];
+    load_parameters(inst);
+    if (basemotion_check(&inst->model.params, msg, sizeof msg) != 0) {
+        log_error(inst, "fmi2ExitInitializationMode: %s", msg);
+        return fmi2Error;
+    }
+    update_outputs(inst);
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
+{
+    inst->time = t_end;
+    *reached = t_end;
+    update_outputs(inst);
+    return fmi2OK;
+}
+
+void model_snapshot_taken(Instance *inst)
+{
+    (void)inst;
+}
+
+int model_restored(Instance *inst)
+{
+    if (inst->state & (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED))
+        update_outputs(inst);
+    return 0;
+}

@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Run the SSP system BaseMotion -> PIGA with fmpy's SSP support and plot it.
+
+    python scripts/run_system.py [--profile coning] [--duration 5] [--step 1e-3]
+
+Writes build/report/system_<profile>.png: the base motion BaseMotion produced, the gimbal
+rate, and the indicated and compensated accelerations PIGA reports.
+"""
+import argparse
+import os
+import tempfile
+import zipfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from fmpy.ssp.simulation import simulate_ssp  # noqa: E402
+from fmpy.ssp.ssd import read_ssv  # noqa: E402
+
+import make_ssp  # noqa: E402
+from piga_fmu import REPO  # noqa: E402
+
+
+def run(profile, duration, step):
+    path = make_ssp.build(profile)
+    with tempfile.TemporaryDirectory() as d:
+        zipfile.ZipFile(path).extractall(d)
+        parameters = read_ssv(os.path.join(d, "resources", "base_motion.ssv"))
+    return simulate_ssp(path, stop_time=duration - 0.5 * step, step_size=step,
+                        parameter_set=parameters)
+
+
+def plot(result, profile, path):
+    t = result["time"]
+    f, ax = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
+    for axis in "xyz":
+        ax[0].plot(t, result[f"BaseMotion.omega_{axis}0"], lw=0.8, label=f"omega_{axis}0")
+    ax[0].set_ylabel("base rate [rad/s]")
+    ax[1].plot(t, result["alpha_dot"], lw=0.8)
+    ax[1].set_ylabel("alpha_dot [rad/s]")
+    ax[2].plot(t, result["a_ind"], lw=0.8, label="a_ind (raw)")
+    ax[2].plot(t, result["a_comp"], lw=0.8, label="a_comp (compensated)")
+    ax[2].plot(t, result["BaseMotion.a_x0"], "k--", lw=0.8, label="a_x0 (true)")
+    ax[2].set_ylabel("acceleration [m/s2]")
+    ax[2].set_xlabel("t [s]")
+    for a in (ax[0], ax[2]):
+        a.legend(fontsize=8)
+    settled = t >= 0.1 * t[-1]  # scale the axes to the motion after the start transient
+    for a, names in ((ax[1], ["alpha_dot"]), (ax[2], ["a_ind", "a_comp", "BaseMotion.a_x0"])):
+        values = np.concatenate([result[n][settled] for n in names])
+        pad = 0.1 * max(np.ptp(values), 1e-6)
+        a.set_ylim(values.min() - pad, values.max() + pad)
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    f.suptitle(f"SSP system BaseMotion ({profile}) -> PIGA, fmpy SSP master", fontsize=10)
+    f.tight_layout()
+    f.savefig(path, dpi=110)
+    plt.close(f)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--profile", default="coning", choices=sorted(make_ssp.PROFILES))
+    ap.add_argument("--duration", type=float, default=5.0)
+    ap.add_argument("--step", type=float, default=1e-3)
+    ap.add_argument("--out", default=os.path.join(REPO, "build", "report"))
+    args = ap.parse_args(argv)
+    result = run(args.profile, args.duration, args.step)
+    os.makedirs(args.out, exist_ok=True)
+    png = os.path.join(args.out, f"system_{args.profile}.png")
+    plot(result, args.profile, png)
+    late = result["time"] >= args.duration / 2
+    truth = result["BaseMotion.a_x0"][late]
+    for name in ("a_ind", "a_comp"):
+        rms = np.sqrt(np.mean((result[name][late] - truth) ** 2))
+        print(f"{name}: RMS error against a_x0 over the second half {rms:.3e} m/s2")
+    print(f"written {png}")
+
+
+if __name__ == "__main__":
+    main()

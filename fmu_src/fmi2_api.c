@@ -105,6 +105,16 @@ static void set_start_values(Instance *inst)
     model_reset(inst);
 }
 
+/* The first output that is not a finite number, or NULL: never hand NaN or inf to a master. */
+static const char *nonfinite_output(const Instance *inst)
+{
+    for (int vr = 0; vr < MODEL_N_VR; vr++)
+        if (MODEL_VARIABLES[vr].name && MODEL_VARIABLES[vr].type == TYPE_REAL
+            && MODEL_VARIABLES[vr].causality == CAUS_OUTPUT && !isfinite(inst->real[vr]))
+            return MODEL_VARIABLES[vr].name;
+    return NULL;
+}
+
 /* --- instantiation and lifetime -------------------------------------------------------- */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -243,7 +253,13 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
     Instance *inst = c;
     if (instance_call_refused(inst, "fmi2ExitInitializationMode", MASK_ExitInitializationMode))
         return fmi2Error;
-    const fmi2Status status = model_exit_initialization(inst);
+    fmi2Status status = model_exit_initialization(inst);
+    const char *bad = status == fmi2Error ? NULL : nonfinite_output(inst);
+    if (bad) {
+        log_error(inst, "fmi2ExitInitializationMode: output %s is not a finite number; check "
+                  "the parameters and the inputs' start values", bad);
+        status = fmi2Error;
+    }
     inst->state = status == fmi2Error ? ST_ERROR : ST_STEP_COMPLETE;
     return status;
 }
@@ -335,6 +351,13 @@ static fmi2Status set_values(Instance *inst, const char *function, VariableType 
         if (type == TYPE_REAL && !isfinite(((const fmi2Real *)value)[i])) {
             log_discard(inst, "%s: %s = %g refused: not a finite number", function, v->name,
                         ((const fmi2Real *)value)[i]);
+            return fmi2Discard;
+        }
+        const double x = type == TYPE_REAL ? ((const fmi2Real *)value)[i]
+                       : type == TYPE_INTEGER ? (double)((const fmi2Integer *)value)[i] : 0.0;
+        if (x < v->min || x > v->max) {
+            log_discard(inst, "%s: %s = %g refused: outside [%g, %g] (modelDescription.xml)",
+                        function, v->name, x, v->min, v->max);
             return fmi2Discard;
         }
     }
@@ -482,15 +505,27 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         log_error(inst, "fmi2DoStep: communicationStepSize %g must be positive", h);
         return fmi2Error;
     }
-    inst->time = t;  /* within rounding of the FMU's own time: the master's clock rules */
+    /* Steps far below the solver's resolution of t are no steps: CVODE cannot take them. */
+    if (h < 1e-12 * fmax(1.0, fabs(t))) {
+        log_error(inst, "fmi2DoStep: communicationStepSize %g is too small at t = %.17g", h, t);
+        return fmi2Error;
+    }
     const double t_end = t + h;
     if (inst->stop_time_defined && t_end > inst->stop_time + eps) {
         log_error(inst, "fmi2DoStep: step to %.17g goes past the stop time %.17g", t_end,
                   inst->stop_time);
         return fmi2Error;
     }
+    inst->time = t;  /* within rounding of the FMU's own time: the master's clock rules */
     double reached = inst->time;
-    const fmi2Status status = model_do_step(inst, t_end, &reached);
+    fmi2Status status = model_do_step(inst, t_end, &reached);
+    const char *bad = status == fmi2Error ? NULL : nonfinite_output(inst);
+    if (bad) {
+        log_discard(inst, "fmi2DoStep: output %s is not a finite number at t = %.17g",
+                    bad, status == fmi2OK ? t_end : reached);
+        status = fmi2Discard;
+        reached = inst->last_successful_time;
+    }
     if (status == fmi2Error) {
         inst->state = ST_ERROR;
         return fmi2Error;

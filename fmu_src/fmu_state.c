@@ -75,7 +75,10 @@ static void capture(Instance *inst, Snapshot *s)
 
 static int valid_state(int32_t state)
 {
-    return state > 0 && (state & (state - 1)) == 0 && (state & MASK_FMUstate);
+    /* states this synchronous FMU can be in (never stepInProgress or stepCanceled) */
+    const int32_t reachable = ST_INSTANTIATED | ST_INITIALIZATION_MODE | ST_STEP_COMPLETE
+                            | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR;
+    return state > 0 && (state & (state - 1)) == 0 && (state & reachable);
 }
 
 /* Returns NULL if the snapshot is acceptable, else why not. */

@@ -233,6 +233,10 @@ int piga_check_parameters(const PigaParameters *p, char *msg, size_t msg_size, i
         FAIL("pendulous mass m = %g must be positive", p->m);
     if (p->l == 0.0)
         FAIL("pendulum arm l must be non-zero (the indicated velocity is H/(m l) alpha)");
+    const double scale = p->H / (p->m * p->l);
+    if (!isfinite(scale) || scale == 0.0)
+        FAIL("H/(m l) = %g (H = %g, m = %g, l = %g) is not a usable scale factor", scale,
+             p->H, p->m, p->l);
     const struct { const char *name; double value; } moments[] = {
         {"J_X1", p->J_X1}, {"J_Y1", p->J_Y1}, {"J_Z1", p->J_Z1},
         {"I_X2", p->I_X2}, {"I_Y2", p->I_Y2}, {"I_Z2", p->I_Z2},
@@ -288,6 +292,8 @@ int32_t piga_encoder_reading(const PigaParameters *p, double alpha, double noise
 {
     static const double two_pi = 6.283185307179586;
     const double counts = floor(alpha * p->counts_per_rev / two_pi + noise);
+    if (!(fabs(counts) < 9007199254740992.0))  /* 2^53: NaN, inf or beyond exact counting */
+        return 0;
     /* reduce modulo 2^32 in floating point first: exact for |counts| < 2^53 */
     const double wrapped = counts - 4294967296.0 * floor(counts / 4294967296.0);
     const uint32_t raw = (uint32_t)wrapped;

@@ -279,6 +279,12 @@ int model_restored(Instance *inst)
 {
     inst->model.solver_restart = 1;
     if (inst->state & (ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)) {
+        char msg[512];
+        int warned = 0;
+        if (piga_check_parameters(&inst->model.params, msg, sizeof msg, &warned) != 0) {
+            log_error(inst, "fmi2SetFMUstate: the state's parameters are invalid: %s", msg);
+            return -1;
+        }
         const int flag = instance_set_tolerances(inst);
         if (flag != 0) {
             log_error(inst, "fmi2SetFMUstate: CVODE tolerances refused (%s)",

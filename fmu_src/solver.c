@@ -11,7 +11,7 @@
 #include "solver.h"
 
 /* Per communication step; a step that needs more has met a problem the user must see. */
-#define MAX_INTERNAL_STEPS 500000
+#define MAX_INTERNAL_STEPS 100000  /* bounds one fmi2DoStep to about 0.2 s */
 
 struct Solver {
     int n;
@@ -154,6 +154,14 @@ int solver_reinit(Solver *s, double t0, const double *x0)
     return CVodeReInit(s->cvode, t0, s->y);
 }
 
+static int all_finite(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return 0;
+    return 1;
+}
+
 int solver_advance(Solver *s, double t_out, double *x, double *t_reached)
 {
     /* No stop time: CVODE takes the steps its error control allows, possibly past t_out, and
@@ -162,20 +170,23 @@ int solver_advance(Solver *s, double t_out, double *x, double *t_reached)
      * restarts from the interpolated state, so no step ever uses inputs it should not. */
     sunrealtype t = 0.0;
     int flag = CVode(s->cvode, t_out, s->y, &t, CV_NORMAL);
+    const double *y = N_VGetArrayPointer(s->y);
     if (flag < 0) {
-        /* CVODE leaves y at the last successful internal step; report that point. */
+        /* Report the last successful internal step if it is usable: finite, and not before
+         * the step's start (*t_reached on entry); else leave x and *t_reached as they are. */
         sunrealtype t_cur = 0.0;
-        if (CVodeGetCurrentTime(s->cvode, &t_cur) == CV_SUCCESS
-            && CVodeGetDky(s->cvode, t_cur, 0, s->y) == CV_SUCCESS)
-            t = t_cur;
-        else
-            return flag;  /* *t_reached and x untouched: nothing reliable to report */
-    } else {
-        flag = 0;
+        if (CVodeGetCurrentTime(s->cvode, &t_cur) == CV_SUCCESS && t_cur >= *t_reached
+            && CVodeGetDky(s->cvode, t_cur, 0, s->y) == CV_SUCCESS && all_finite(y, s->n)) {
+            memcpy(x, y, (size_t)s->n * sizeof(double));
+            *t_reached = t_cur;
+        }
+        return flag;
     }
-    memcpy(x, N_VGetArrayPointer(s->y), (size_t)s->n * sizeof(double));
+    if (!all_finite(y, s->n))  /* CVODE claimed success with a state it could not compute */
+        return CV_ILL_INPUT;
+    memcpy(x, y, (size_t)s->n * sizeof(double));
     *t_reached = t;
-    return flag;
+    return 0;
 }
 
 const char *solver_flag_name(int flag)

@@ -24,9 +24,10 @@ int solver_set_tolerances(Solver *s, double rtol, const double *nominal);
 /* Restart the integration from x0 at t0 (after a jump of state or inputs). */
 int solver_reinit(Solver *s, double t0, const double *x0);
 
-/* Integrate to t_out (CVODE may step beyond it and interpolates). On return x holds the state
- * at *t_reached, which is t_out on success (return 0) and the last time reached on failure
- * (return a CVODE flag < 0). */
+/* Integrate to t_out (CVODE may step beyond it and interpolates). *t_reached must hold the
+ * step's start on entry. On success (return 0) x holds the state at t_out = *t_reached; on
+ * failure (a CVODE flag < 0) x and *t_reached hold the last usable state and its time, or
+ * are unchanged. A non-finite result is a failure. */
 int solver_advance(Solver *s, double t_out, double *x, double *t_reached);
 
 /* Human-readable name of a CVODE return flag. */

@@ -15,6 +15,7 @@ typedef struct {
     Causality causality;
     Variability variability;
     double start;          /* Booleans: 0.0 or 1.0 */
+    double min, max;       /* from modelDescription.xml; +-HUGE_VAL where none is declared */
 } VariableInfo;
 
 #include "model_variables.h"  /* generated from the model's modelDescription.xml */

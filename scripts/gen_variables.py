@@ -40,8 +40,19 @@ def start_literal(type_name, text):
     return repr(float(text))
 
 
+def bound(type_el, declared, name):
+    """min or max of a variable: its own attribute, else its declared type's, else none."""
+    text = type_el.get(name)
+    if text is None and declared is not None:
+        text = declared.get(name)
+    if text is None:
+        return "-HUGE_VAL" if name == "min" else "HUGE_VAL"
+    return repr(float(text))
+
+
 def main(xml_path, out_dir):
     root = ET.parse(xml_path).getroot()
+    simple_types = {st.get("name"): next(iter(st)) for st in root.iter("SimpleType")}
     guid = root.get("guid")
     cs = root.find("CoSimulation")
     rows, seen = [], set()
@@ -55,7 +66,9 @@ def main(xml_path, out_dir):
             name=c_identifier(sv.get("name")), vr=vr, type=type_el.tag,
             causality=sv.get("causality", "local"),
             variability=sv.get("variability", "continuous"),
-            start=type_el.get("start")))
+            start=type_el.get("start"),
+            min=bound(type_el, simple_types.get(type_el.get("declaredType")), "min"),
+            max=bound(type_el, simple_types.get(type_el.get("declaredType")), "max")))
     n_vr = max(seen) + 1
     identifier = cs.get("modelIdentifier")
     prefix = identifier.upper()
@@ -64,6 +77,8 @@ def main(xml_path, out_dir):
         "edit. */",
         "#ifndef MODEL_VARIABLES_H",
         "#define MODEL_VARIABLES_H",
+        "",
+        "#include <math.h>  /* HUGE_VAL: no bound */",
         "",
         f'#define MODEL_GUID "{guid}"',
         f'#define MODEL_IDENTIFIER "{identifier}"',
@@ -80,7 +95,7 @@ def main(xml_path, out_dir):
         lines.append(
             f"    [{r['vr']}] = {{\"{r['name']}\", {TYPES[r['type']]}, "
             f"{CAUSALITY[r['causality']]}, {VARIABILITY[r['variability']]}, "
-            f"{start_literal(r['type'], r['start'])}}},")
+            f"{start_literal(r['type'], r['start'])}, {r['min']}, {r['max']}}},")
     lines += ["};", ""]
     lines += [f"#define {prefix}_{name} MODEL_{name}"
               for name in ("GUID", "IDENTIFIER", "N_VR", "N_VARIABLES", "VARIABLES")]

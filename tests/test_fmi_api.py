@@ -298,3 +298,25 @@ def test_logger_gets_the_component_environment_back(fmu):
         slave.doStep(0.0, 1e-3)  # refused: logs an error
     assert seen and all(env == 0x5EED and name == b"env-check" for env, name in seen)
     slave.freeInstance()
+
+
+@pytest.mark.parametrize("name, value", [("a_x0", 1e300), ("omega_z0", -2e6),
+                                         ("domega_y0", 5e9)])
+def test_inputs_beyond_their_declared_range_are_discarded(fmu, log, name, value):
+    s = started(fmu, log)
+    expect_status(lambda: s.setReal([fmu.vr[name]], [value]), FMI_DISCARD, log,
+                  f"{name} = {value:g} refused: outside")
+    s.doStep(0.0, 1e-3)
+    s.freeInstance()
+
+
+def test_refused_do_step_leaves_the_time_alone(fmu, log):
+    s = fmu.instantiate(logger=log)
+    s.setupExperiment(startTime=0.0, stopTime=1.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(0.0, 0.5)
+    expect_status(lambda: s.doStep(0.5 + 1e-10, 0.6), FMI_ERROR, log, "past the stop time")
+    s.doStep(0.5, 0.5)  # the FMU's time is still exactly 0.5
+    expect_status(lambda: s.doStep(1.0, 1e-300), FMI_ERROR, log, "too small")
+    s.freeInstance()

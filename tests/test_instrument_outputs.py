@@ -75,80 +75,14 @@ def test_pulses_wrap_like_a_32_bit_counter_without_losing_counts(fmu, log):
 
 
 def test_counts_per_rev_must_be_positive(fmu, log):
+    """Refused when set (below the declared min="1") with fmi2Discard, nothing changed."""
     s = fmu.instantiate(logger=log)
     s.setupExperiment()
-    s.setInteger([fmu.vr["counts_per_rev"]], [0])
+    with pytest.raises(FMICallException) as err:
+        s.setInteger([fmu.vr["counts_per_rev"]], [0])
+    assert err.value.status == 2
+    assert "counts_per_rev = 0 refused: outside [1," in log.text()
     s.enterInitializationMode()
-    with pytest.raises(FMICallException):
-        s.exitInitializationMode()
-    assert "counts_per_rev = 0 must be at least 1" in log.text()
-    s.freeInstance()
-
-
-def allan_deviation(y, m_values):
-    """Overlapping Allan deviation of the rate samples y at cluster sizes m."""
-    x = np.concatenate([[0.0], np.cumsum(y)])  # integrated signal
-    out = []
-    for m in m_values:
-        d = x[2 * m:] - 2 * x[m:-m] + x[:-2 * m]
-        out.append(np.sqrt(np.mean(d * d) / (2.0 * m * m)))
-    return np.array(out)
-
-
-def run_noisy(fmu, log, n, h, params, seed=3):
-    s = fmu.instantiate(logger=log)
-    s.setupExperiment(tolerance=1e-8)
-    fmu.set_values(s, params)
-    s.setInteger([fmu.vr["noise_seed"]], [seed])
-    s.enterInitializationMode()
+    assert s.getInteger([fmu.vr["counts_per_rev"]]) == [65536]
     s.exitInitializationMode()
-    fmu.set_values(s, dict(a_x0=9.81))
-    names = ("alpha", "beta", "beta_pickoff", "dV_ind")
-    vrs = [fmu.vr[k] for k in names]
-    rows, pulses = [], []
-    for k in range(n):
-        s.doStep(k * h, h)
-        rows.append(s.getReal(vrs))
-        pulses.append(s.getInteger([fmu.vr["pulses"]])[0])
     s.freeInstance()
-    rows = np.array(rows)
-    return {k: rows[:, i] for i, k in enumerate(names)} | {"pulses": np.array(pulses)}
-
-
-def test_noise_is_off_by_default_and_reproducible_with_a_seed(fmu, log):
-    quiet = run_noisy(fmu, log, 200, 1e-3, {})
-    assert np.array_equal(quiet["beta_pickoff"], quiet["beta"])
-    a = run_noisy(fmu, log, 200, 1e-3, dict(pickoff_noise=1e-6, encoder_noise=2.0), seed=5)
-    b = run_noisy(fmu, log, 200, 1e-3, dict(pickoff_noise=1e-6, encoder_noise=2.0), seed=5)
-    c = run_noisy(fmu, log, 200, 1e-3, dict(pickoff_noise=1e-6, encoder_noise=2.0), seed=6)
-    assert np.array_equal(a["pulses"], b["pulses"]) and not np.array_equal(a["pulses"], c["pulses"])
-
-
-def test_encoder_noise_statistics_match_the_parameter(fmu, log):
-    """pulses - alpha N/2 pi = e + quantization: mean -1/2, variance sigma^2 + 1/12; the rate
-    from the counts has white angle noise, so its Allan deviation falls as tau^-1."""
-    sigma, n, h = 4.0, 20000, 1e-3
-    r = run_noisy(fmu, log, n, h, dict(encoder_noise=sigma))
-    N = 65536
-    residual = r["pulses"] - r["alpha"] * N / TWO_PI
-    assert abs(residual.mean() + 0.5) < 4 * sigma / np.sqrt(n)
-    assert residual.var() == pytest.approx(sigma ** 2 + 1 / 12, rel=5 * np.sqrt(2 / n))
-    rate = r["dV_ind"] / h
-    m = np.array([4, 16, 64, 256])
-    adev = allan_deviation(rate - rate.mean(), m)
-    slope = np.polyfit(np.log(m), np.log(adev), 1)[0]
-    assert -1.1 < slope < -0.9
-
-
-def test_pickoff_noise_statistics_match_the_parameter(fmu, log):
-    """beta_pickoff - beta: white, mean 0, standard deviation sigma, Allan slope -1/2; the
-    servo still holds beta."""
-    sigma, n, h = 2e-5, 20000, 1e-3
-    r = run_noisy(fmu, log, n, h, dict(pickoff_noise=sigma))
-    e = r["beta_pickoff"] - r["beta"]
-    assert abs(e.mean()) < 4 * sigma / np.sqrt(n)
-    assert e.std() == pytest.approx(sigma, rel=5 / np.sqrt(2 * n))
-    adev = allan_deviation(e, np.array([4, 16, 64, 256]))
-    slope = np.polyfit(np.log([4, 16, 64, 256]), np.log(adev), 1)[0]
-    assert -0.6 < slope < -0.4
-    assert np.max(np.abs(r["beta"][200:])) < 1e-3

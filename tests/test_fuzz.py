@@ -1,0 +1,40 @@
+"""Robustness of the FMI layer under fuzzing: tests/fuzz/run_fuzz.sh builds the libFuzzer
+harness tests/fuzz/fuzz_fmu.c (FMU sources + harness, clang -fsanitize=fuzzer,address,
+undefined), replays the reproducers of tests/fuzz/crashes/ and fuzzes API call sequences and
+serialized FMU states for a CI-sized budget. Any harness finding, sanitizer report, crash,
+timeout or memory blow-up fails. The budget is PIGA_FUZZ_BUDGET seconds (default 60); a
+longer local run is `bash tests/fuzz/run_fuzz.sh --time 600`."""
+import os
+import shutil
+import subprocess
+
+import pytest
+
+from piga_fmu import REPO
+
+SCRIPT = os.path.join(REPO, "tests", "fuzz", "run_fuzz.sh")
+BUDGET_S = int(os.environ.get("PIGA_FUZZ_BUDGET", "60"))
+MIN_EXECS = 1000  # far below what any healthy run reaches in the budget
+
+
+def test_fuzz_campaign_finds_nothing():
+    if shutil.which("clang") is None and os.geteuid() != 0:
+        pytest.fail("clang is not installed, so the fuzzing campaign cannot run: install it "
+                    "with its libFuzzer runtime (Debian: apt-get install clang "
+                    "libclang-rt-14-dev), or run the tests as root so that "
+                    "tests/fuzz/run_fuzz.sh installs it")
+    proc = subprocess.run(["bash", SCRIPT, "--time", str(BUDGET_S)], capture_output=True,
+                          text=True, timeout=BUDGET_S + 600)
+    report = proc.stdout + proc.stderr
+    print(report)
+    setup = [line for line in proc.stdout.splitlines() if line.startswith("FAIL fuzz setup")]
+    if setup:
+        pytest.fail(setup[0] + "\n" + report)
+    summary = [line for line in proc.stdout.splitlines()
+               if line.startswith(("PASS fuzz", "FAIL fuzz"))]
+    assert summary, report
+    assert proc.returncode == 0 and summary[-1].startswith("PASS fuzz"), summary[-1]
+    reproducers = [line for line in proc.stdout.splitlines() if "reproducer tests/" in line]
+    assert all(line.startswith("PASS") for line in reproducers), reproducers
+    execs = int(summary[-1].split(": ", 1)[1].split()[0])
+    assert execs >= MIN_EXECS, summary[-1]

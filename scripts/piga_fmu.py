@@ -51,12 +51,14 @@ class PigaFmu:
         return slave
 
     def set_values(self, slave, values):
-        reals = {k: v for k, v in values.items() if self.variables[k].type == "Real"}
-        bools = {k: v for k, v in values.items() if self.variables[k].type == "Boolean"}
-        if reals:
-            slave.setReal([self.vr[k] for k in reals], [float(v) for v in reals.values()])
-        if bools:
-            slave.setBoolean([self.vr[k] for k in bools], [bool(v) for v in bools.values()])
+        by_type = {t: {k: v for k, v in values.items() if self.variables[k].type == t}
+                   for t in ("Real", "Integer", "Boolean")}
+        setters = {"Real": (slave.setReal, float), "Integer": (slave.setInteger, int),
+                   "Boolean": (slave.setBoolean, bool)}
+        for t, chosen in by_type.items():
+            if chosen:
+                setter, cast = setters[t]
+                setter([self.vr[k] for k in chosen], [cast(v) for v in chosen.values()])
 
 
 _printed = set()

@@ -517,15 +517,18 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
         return fmi2Error;
     }
     inst->time = t;  /* within rounding of the FMU's own time: the master's clock rules */
-    double reached = inst->time;
+    const double t_start = inst->time;
+    double reached = t_start;
     fmi2Status status = model_do_step(inst, t_end, &reached);
     const char *bad = status == fmi2Error ? NULL : nonfinite_output(inst);
     if (bad) {
         log_discard(inst, "fmi2DoStep: output %s is not a finite number at t = %.17g",
                     bad, status == fmi2OK ? t_end : reached);
         status = fmi2Discard;
-        reached = inst->last_successful_time;
+        reached = t_start;
     }
+    if (reached < t_start)  /* time never runs backwards, whatever the model reports */
+        reached = t_start;
     if (status == fmi2Error) {
         inst->state = ST_ERROR;
         return fmi2Error;

@@ -8,6 +8,10 @@
 #include "servo.h"
 #include "solver.h"
 
+/* |beta| beyond which the servo has lost the gimbal (about 29 deg; a real instrument's stops
+ * are far closer to the null). */
+#define SERVO_LOST_BETA 0.5
+
 /* Absolute tolerance of state i is rtol * STATE_NOMINAL[i]. */
 static const double STATE_NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
 
@@ -266,6 +270,14 @@ fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
     }
     inst->time = t_end;
     instance_update_outputs(inst);
+    /* With the servo on, beta that far from the null means the loop has lost the gimbal (an
+     * unstable design): say so now rather than let CVODE grind through a whirling gimbal. */
+    if (m->params.servo_on && fabs(m->x[X_BETA]) > SERVO_LOST_BETA) {
+        log_discard(inst, "fmi2DoStep: the servo lost the inner gimbal: |beta| = %g rad > %g "
+                    "at t = %.17g (check the servo gains, docs/servo.md)", fabs(m->x[X_BETA]),
+                    SERVO_LOST_BETA, t_end);
+        return fmi2Discard;
+    }
     return fmi2OK;
 }
 

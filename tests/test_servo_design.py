@@ -40,3 +40,24 @@ def test_routh_hurwitz_in_the_fmu_agrees_with_closed_loop_poles(fmu, log, seed):
 
 def test_undamped_output_axis_is_flagged_unstable(fmu, log):
     assert fmu_warns_unstable(fmu, log, dict(c_Y2=0.0))
+
+
+def test_a_lost_gimbal_is_reported_at_once(fmu, log):
+    """An unstable loop (no output-axis damping): fmi2DoStep returns fmi2Discard as soon as
+    beta leaves the null, instead of CVODE grinding on a whirling gimbal."""
+    from fmpy.fmi1 import FMICallException
+    s = fmu.instantiate(logger=log)
+    s.setupExperiment(tolerance=1e-8)
+    fmu.set_values(s, dict(c_Y2=0.0))
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    fmu.set_values(s, dict(a_x0=9.81, omega_y0=1.0))
+    t = 0.0
+    with pytest.raises(FMICallException) as err:
+        for _ in range(20000):
+            s.doStep(t, 1e-3)
+            t += 1e-3
+    assert err.value.status == 2
+    assert "the servo lost the inner gimbal" in log.text()
+    assert t < 5.0
+    s.freeInstance()

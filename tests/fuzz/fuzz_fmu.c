@@ -2080,10 +2080,12 @@ int LLVMFuzzerInitialize(int *argc, char ***argv)
     reference_run(s, g_reference);
     g_have_reference = 1;
     finish();
-    fprintf(stderr, "fuzz_fmu: FMU state %zu bytes (format %u); CVODE steps per call %s%ld; "
-            "call limit %.2f s; forged checksums %s\n", g_state_size, g_version,
-            g_max_steps > 0 ? "<= " : "unlimited by the harness, ", g_max_steps, g_call_limit,
-            g_forge ? "on" : "off");
+    char cap[64] = "the FMU's own limit";
+    if (g_max_steps > 0)
+        snprintf(cap, sizeof cap, "<= %ld", g_max_steps);
+    fprintf(stderr, "fuzz_fmu: FMU state %zu bytes (format %u); CVODE steps per call %s; "
+            "call limit %.2f s; forged checksums %s\n", g_state_size, g_version, cap,
+            g_call_limit, g_forge ? "on" : "off");
     g_trace = trace;  /* from here on: the start-up calls are not traced */
     if ((e = getenv("PIGA_FUZZ_GEN")) && *e) {
         generate(e);

@@ -116,9 +116,13 @@ if [ ${#REPRO[@]} -gt 0 ]; then
   status=0
   for f in "${REPRO[@]}"; do
     echo "=== $f"
-    PIGA_FUZZ_TRACE=${PIGA_FUZZ_TRACE:-1} "$OUT/fuzz_fmu" -timeout="$TIMEOUT" \
-      -rss_limit_mb="$RSS" "$f" 2>&1 | grep -v '^INFO: \|^\*\*\*\|^MS: ' || true
-    "$OUT/fuzz_fmu" -timeout="$TIMEOUT" -rss_limit_mb="$RSS" "$f" >/dev/null 2>&1 || status=1
+    steps=${PIGA_FUZZ_MAX_STEPS:-}
+    case "$(basename "$f")" in uncapped-*) steps=0 ;; esac
+    PIGA_FUZZ_MAX_STEPS=$steps PIGA_FUZZ_TRACE=${PIGA_FUZZ_TRACE:-1} "$OUT/fuzz_fmu" \
+      -timeout=$((TIMEOUT + 10)) -rss_limit_mb="$RSS" "$f" 2>&1 \
+      | grep -av '^INFO: \|^\*\*\*\|^MS: ' || true
+    PIGA_FUZZ_MAX_STEPS=$steps "$OUT/fuzz_fmu" -timeout=$((TIMEOUT + 10)) -rss_limit_mb="$RSS" \
+      "$f" >/dev/null 2>&1 || status=1
   done
   exit $status
 fi

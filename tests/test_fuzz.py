@@ -5,6 +5,7 @@ serialized FMU states for a CI-sized budget. Any harness finding, sanitizer repo
 timeout or memory blow-up fails. The budget is PIGA_FUZZ_BUDGET seconds (default 60); a
 longer local run is `bash tests/fuzz/run_fuzz.sh --time 600`."""
 import os
+import re
 import shutil
 import subprocess
 
@@ -36,5 +37,5 @@ def test_fuzz_campaign_finds_nothing():
     assert proc.returncode == 0 and summary[-1].startswith("PASS fuzz"), summary[-1]
     reproducers = [line for line in proc.stdout.splitlines() if "reproducer tests/" in line]
     assert all(line.startswith("PASS") for line in reproducers), reproducers
-    execs = int(summary[-1].split(": ", 1)[1].split()[0])
-    assert execs >= MIN_EXECS, summary[-1]
+    execs = re.search(r": (\d+) execs in", summary[-1])
+    assert execs and int(execs.group(1)) >= MIN_EXECS, summary[-1]

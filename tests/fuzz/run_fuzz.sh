@@ -94,7 +94,7 @@ FMI=$("$PY" -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file_
 # The variable table is generated here from the model description, like `make fmu` does.
 python3 "$REPO/scripts/gen_variables.py" "$XML" "$OUT/gen" >"$OUT/gen.log" 2>&1 \
   || die "scripts/gen_variables.py failed: $(tail -3 "$OUT/gen.log")"
-CFLAGS="-std=c11 -g -O1 -fno-omit-frame-pointer -I$FMI -I$OUT/gen -I$MODEL_INC -I$REPO/fmu_src"
+CFLAGS="-std=c11 -g -O1 -fno-omit-frame-pointer -Wall -Wextra -Wpedantic -Wshadow -I$FMI -I$OUT/gen -I$MODEL_INC -I$REPO/fmu_src"
 # --wrap=CVode: the harness caps CVODE's internal steps per fmi2DoStep (PIGA_FUZZ_MAX_STEPS)
 LINK="-Wl,--wrap=CVode $SUNDIALS -lm"
 build() {  # build OUTPUT SANITIZERS...

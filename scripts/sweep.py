@@ -409,22 +409,13 @@ def execute_run(spec, run, fmu_path):
 
 # --- task: simulate scenarios ------------------------------------------------------------------
 def scenario_inputs(sc):
-    """Constant inputs, or t -> dict with a base motion (scripts/run_scenarios.py MOTIONS)."""
+    """Constant inputs, or t -> dict with a base motion: the scenario suite's own
+    run_scenarios.curve_inputs, so both tools read a scenario the same way."""
     constants = {k: float(v) for k, v in sc.get("inputs", {}).items()}
     if not sc.get("motion"):
         return constants
-    from run_scenarios import MOTIONS  # imported only when a scenario moves
-    motions = [MOTIONS[m["kind"]](m) for m in sc["motion"]]
-    keys = [f"{p}_{a}0" for p in ("omega", "domega") for a in "xyz"]
-
-    def inputs(t):
-        u = {k: constants.get(k, 0.0) for k in keys}
-        u.update({k: v for k, v in constants.items() if k not in u})
-        for motion in motions:
-            for k, v in motion(t).items():
-                u[k] += v
-        return u
-    return inputs
+    from run_scenarios import curve_inputs  # imported only when a scenario moves
+    return curve_inputs({}, dict(sc, inputs=constants))
 
 
 def scenario_metrics(p, times, U, v, cfg):

@@ -11,7 +11,7 @@
 #include "instance.h"
 
 #define SNAPSHOT_MAGIC 0x41474950u  /* "PIGA" little-endian */
-#define SNAPSHOT_VERSION 4u
+#define SNAPSHOT_VERSION 5u
 
 typedef struct {
     uint32_t magic, version;

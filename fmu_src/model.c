@@ -1,14 +1,22 @@
-/* Equations of motion of the PIGA gimbals, in Newton-Euler form (docs/dynamics.md):
+/* Equations of motion of the PIGA gimbals on a moving base (docs/dynamics.md), integrated in
+ * momentum form. The states are the gimbal angles and the generalized momenta
  *
- *   outer axis X1:  e_x1 . [dh1/dt + dh2/dt] = -M_D + M_X1R + e_x1 . tau_p
- *   inner axis Y2:  e_y2 . dh2/dt            = e_y2 . tau_p + M_Y2R - c_Y2 beta_dot
+ *   p_alpha = e_x1 . (h1 + h2),   p_beta = e_y2 . h2,
  *
- * with h1 = J1 w1 (outer gimbal), h2 = I2 w2 + H e_z2 (inner gimbal + rotor, gyrostat),
- * dh/dt = I dw/dt + w x h in the body frame, and tau_p = -m l e_z2 x f the pendulous torque of
- * the specific force f. Both equations are linear in (alpha_ddot, beta_ddot); they are
- * assembled as a symmetric 2x2 mass matrix and solved exactly. Writing them in vector form,
- * rather than expanding the paper's eqs. (2)-(3) term by term, keeps every inertia and
- * product-of-inertia term and leaves no room for transcription typos.
+ * with h1 = J1 w1 (outer gimbal), h2 = I2 w2 + H e_z2 (inner gimbal + rotor, gyrostat), whose
+ * balances are the Newton-Euler axis equations
+ *
+ *   outer axis X1:  e_x1 . d(h1 + h2)/dt = -M_D + M_X1R + e_x1 . tau_p
+ *   inner axis Y2:  e_y2 . dh2/dt        = e_y2 . tau_p + M_Y2R - c_Y2 beta_dot
+ *
+ * plus the turning of each axis, and tau_p = -m l e_z2 x f the pendulous torque of the
+ * specific force f. The momenta are linear in (alpha_dot, beta_dot) through a symmetric 2x2
+ * mass matrix, solved exactly. Why momenta rather than rates: a bounded torque cannot change
+ * them in no time, so they stay continuous where the base rate jumps between communication
+ * steps (the exact response to the angular-acceleration impulse), and the base angular
+ * acceleration does not appear at all. CVODE then needs no restart for time-varying inputs.
+ * Writing the balances in vector form, rather than expanding the paper's eqs. (2)-(3) term by
+ * term, keeps every inertia and product-of-inertia term and leaves no room for typos.
  */
 #include <math.h>
 #include <stdio.h>
@@ -19,13 +27,6 @@
 
 typedef double Vec3[3];
 typedef struct { double m[3][3]; } Mat3;  /* a struct: const-correct in C11 */
-
-static void cross(const Vec3 a, const Vec3 b, Vec3 out)
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 static void mat_vec(const Mat3 *a, const Vec3 v, Vec3 out)
 {
@@ -62,114 +63,180 @@ static void outer_to_inner(double cb, double sb, const Vec3 v1, Vec3 v2)
     v2[2] = v1[0] * sb + v1[2] * cb;
 }
 
-/* Gimbal accelerations (alpha_ddot, beta_ddot) for the gimbal angles and rates, the base
- * rate omega0, its derivative domega0 and specific force a (base-frame components), and the
- * applied axis torques other than the pendulous one. Returns 0, or -1 for a singular mass
- * matrix. */
-static int gimbal_accelerations(const PigaParameters *p, double alpha, double alpha_dot,
-                                double beta, double beta_dot, const Vec3 omega0,
-                                const Vec3 domega0, const Vec3 a, double applied_alpha,
-                                double applied_beta, double acc[2])
+/* Mass matrix of the gimbal rates: p = M (alpha_dot, beta_dot) + (the momenta at rest
+ * relative to the base). M11 = J_X1 + e_x1.I2.e_x1, M12 = e_x1.I2.e_y2, M22 = I_Y2, with
+ * e_x1 = (cos b, 0, sin b) in frame 2. */
+static void mass_matrix(const PigaParameters *p, double cb, double sb, double M[3])
 {
-    const double ca = cos(alpha), sa = sin(alpha);
-    const double cb = cos(beta), sb = sin(beta);
-    Vec3 omega1_base, domega1_base, w1, w2, f1, f2;
-
-    /* Outer gimbal: w1 = base rate in frame 1 + alpha_dot e_x1. Its derivative splits into the
-     * part known now (dw1_0) and alpha_ddot e_x1, which goes to the mass matrix. */
-    base_to_outer(ca, sa, omega0, omega1_base);
-    base_to_outer(ca, sa, domega0, domega1_base);
-    w1[0] = omega1_base[0] + alpha_dot;
-    w1[1] = omega1_base[1];
-    w1[2] = omega1_base[2];
-    const Vec3 dw1_0 = {
-        domega1_base[0],
-        domega1_base[1] + alpha_dot * omega1_base[2],
-        domega1_base[2] - alpha_dot * omega1_base[1],
-    };
-
-    /* Inner gimbal: w2 = w1 in frame 2 + beta_dot e_y2; dw2 = dw2_0 + alpha_ddot e_x1 +
-     * beta_ddot e_y2, where e_x1 = (cos b, 0, sin b) in frame 2. */
-    outer_to_inner(cb, sb, w1, w2);
-    w2[1] += beta_dot;
-    Vec3 dw2_0;
-    outer_to_inner(cb, sb, dw1_0, dw2_0);
-    dw2_0[0] -= beta_dot * w2[2];
-    dw2_0[2] += beta_dot * w2[0];
+    Mat3 I2;
+    inertia_tensor(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, &I2);
     const Vec3 e_x1 = {cb, 0.0, sb};
+    Vec3 tmp;
+    mat_vec(&I2, e_x1, tmp);
+    M[0] = p->J_X1 + dot(e_x1, tmp);
+    M[1] = tmp[1];
+    M[2] = I2.m[1][1];
+}
 
+/* Angular velocities and momenta of the two bodies for given gimbal angles and rates:
+ * outer gimbal in frame 1 (w1, h1 = J1 w1), inner gimbal + rotor in frame 2 (w2,
+ * h2 = I2 w2 + H e_z2, a gyrostat). */
+typedef struct {
+    double ca, sa, cb, sb;
+    Vec3 w1, h1, w2, h2;
+} Bodies;
+
+/* The bodies at rest relative to the base (rates 0): trigonometry and base rate only. */
+static void bodies_at_rest(double alpha, double beta, const Vec3 omega0, Bodies *b)
+{
+    b->ca = cos(alpha); b->sa = sin(alpha);
+    b->cb = cos(beta); b->sb = sin(beta);
+    base_to_outer(b->ca, b->sa, omega0, b->w1);
+    outer_to_inner(b->cb, b->sb, b->w1, b->w2);
+}
+
+/* Adds the gimbal rates to the rates at rest (alpha_dot e_x1 on both bodies, beta_dot e_y2 on
+ * the inner one) and computes the momenta. */
+static void bodies_moving(const PigaParameters *p, double alpha_dot, double beta_dot, Bodies *b)
+{
+    b->w1[0] += alpha_dot;
+    b->w2[0] += alpha_dot * b->cb;
+    b->w2[1] += beta_dot;
+    b->w2[2] += alpha_dot * b->sb;
     Mat3 J1, I2;
     inertia_tensor(p->J_X1, p->J_Y1, p->J_Z1, p->J_X1Y1, p->J_X1Z1, p->J_Y1Z1, &J1);
     inertia_tensor(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, &I2);
+    mat_vec(&J1, b->w1, b->h1);
+    mat_vec(&I2, b->w2, b->h2);
+    b->h2[2] += p->H;
+}
 
-    /* Rates of change of angular momentum without the unknown accelerations. */
-    Vec3 h1, h2, tmp, gyro, dh1_0, dh2_0;
-    mat_vec(&J1, w1, h1);
-    mat_vec(&J1, dw1_0, dh1_0);
-    cross(w1, h1, gyro);
-    for (int i = 0; i < 3; i++) dh1_0[i] += gyro[i];
-    mat_vec(&I2, w2, h2);
-    h2[2] += p->H;
-    mat_vec(&I2, dw2_0, dh2_0);
-    cross(w2, h2, gyro);
-    for (int i = 0; i < 3; i++) dh2_0[i] += gyro[i];
+static void bodies(const PigaParameters *p, double alpha, double alpha_dot, double beta,
+                   double beta_dot, const Vec3 omega0, Bodies *b)
+{
+    bodies_at_rest(alpha, beta, omega0, b);
+    bodies_moving(p, alpha_dot, beta_dot, b);
+}
 
-    /* Pendulous torque -m l e_z2 x f2 = m l (f2y, -f2x, 0) of the specific force. */
-    base_to_outer(ca, sa, a, f1);
-    outer_to_inner(cb, sb, f1, f2);
-    const double ml = p->m * p->l;
-    const Vec3 tau_p = {ml * f2[1], -ml * f2[0], 0.0};
-    const double Q_alpha = applied_alpha + dot(e_x1, tau_p);
-    const double Q_beta = applied_beta + tau_p[1];
+/* Generalized momenta: the angular momentum of everything the axis carries, along the axis. */
+static double momentum_alpha(const Bodies *b)
+{
+    return b->h1[0] + b->cb * b->h2[0] + b->sb * b->h2[2];
+}
 
-    /* Mass matrix [[J_X1 + e_x1.I2.e_x1, e_x1.I2.e_y2], [sym, I_Y2]]. */
-    mat_vec(&I2, e_x1, tmp);
-    const double M11 = J1.m[0][0] + dot(e_x1, tmp);
-    const double M12 = tmp[1];
-    const double M22 = I2.m[1][1];
-    const double r1 = Q_alpha - dh1_0[0] - dot(e_x1, dh2_0);
-    const double r2 = Q_beta - dh2_0[1];
-    const double det = M11 * M22 - M12 * M12;
+static double momentum_beta(const Bodies *b)
+{
+    return b->h2[1];
+}
+
+void piga_base_rate(const BaseMotion *u, double t, double omega0[3])
+{
+    const double s = t - u->t_k;
+    const double fade = u->blend_span > 0.0 ? fmax(0.0, 1.0 - s / u->blend_span) : 0.0;
+    for (int i = 0; i < 3; i++)
+        omega0[i] = u->omega_k[i] + u->domega[i] * s + u->blend[i] * fade;
+}
+
+/* Gimbal rates from the momenta: M (alpha_dot, beta_dot) = p - p(rates 0). Fills b with the
+ * bodies at those rates. Returns 0, or -1 for a singular mass matrix. */
+static int rates_from_momenta(const PigaParameters *p, const double z[PIGA_NX],
+                              const Vec3 omega0, Bodies *b, double rates[2])
+{
+    bodies_at_rest(z[X_ALPHA], z[X_BETA], omega0, b);
+    Bodies rest = *b;
+    bodies_moving(p, 0.0, 0.0, &rest);
+    double M[3];
+    mass_matrix(p, rest.cb, rest.sb, M);
+    const double r1 = z[Z_P_ALPHA] - momentum_alpha(&rest);
+    const double r2 = z[Z_P_BETA] - momentum_beta(&rest);
+    const double det = M[0] * M[2] - M[1] * M[1];
     if (!(det > 0.0))
         return -1;
-    acc[0] = (r1 * M22 - M12 * r2) / det;
-    acc[1] = (M11 * r2 - M12 * r1) / det;
+    rates[0] = (r1 * M[2] - M[1] * r2) / det;
+    rates[1] = (M[0] * r2 - M[1] * r1) / det;
+    bodies_moving(p, rates[0], rates[1], b);
     return 0;
 }
 
+void piga_momenta(const PigaParameters *p, const double x[PIGA_NX], const double omega0[3],
+                  double z[PIGA_NX])
+{
+    Bodies b;
+    bodies(p, x[X_ALPHA], x[X_ALPHA_DOT], x[X_BETA], x[X_BETA_DOT], omega0, &b);
+    memcpy(z, x, PIGA_NX * sizeof z[0]);
+    z[Z_P_ALPHA] = momentum_alpha(&b);
+    z[Z_P_BETA] = momentum_beta(&b);
+}
+
+int piga_rates(const PigaParameters *p, const double z[PIGA_NX], const double omega0[3],
+               double x[PIGA_NX])
+{
+    Bodies b;
+    double rates[2];
+    if (rates_from_momenta(p, z, omega0, &b, rates) != 0)
+        return -1;
+    memcpy(x, z, PIGA_NX * sizeof x[0]);
+    x[X_ALPHA_DOT] = rates[0];
+    x[X_BETA_DOT] = rates[1];
+    return 0;
+}
+
+/* d/dt (e . L) = e . dL/dt + (w x e) . L for an axis e turning with w: the axis torque plus
+ * the turning of the axis through the momentum. The outer axis turns with the outer gimbal,
+ * w1 x e_x1 = (0, w1z, -w1y) in frame 1; the inner axis with the inner gimbal,
+ * w2 x e_y2 = (-w2z, 0, w2x) in frame 2. No angular acceleration of the base appears. */
 int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
-                     const double x[PIGA_NX], double xdot[PIGA_NX])
+                     const double z[PIGA_NX], double zdot[PIGA_NX])
 {
-    Vec3 omega0;
-    for (int i = 0; i < 3; i++)
-        omega0[i] = u->omega_k[i] + u->domega[i] * (t - u->t_k);
-    const double damping = p->servo_on ? p->c_Y2 * x[X_BETA_DOT] : 0.0;
-    const double pickoff = x[X_BETA] + u->pickoff_noise;
-    double acc[2];
-    if (gimbal_accelerations(p, x[X_ALPHA], x[X_ALPHA_DOT], x[X_BETA], x[X_BETA_DOT], omega0,
-                             u->domega, u->a, -servo_torque(p, x, pickoff) + p->M_X1R,
-                             p->M_Y2R - damping, acc) != 0)
+    Vec3 omega0, f1, f2, h2_in_1;
+    piga_base_rate(u, t, omega0);
+    Bodies b;
+    double rates[2];
+    if (rates_from_momenta(p, z, omega0, &b, rates) != 0)
         return -1;
-    xdot[X_ALPHA] = x[X_ALPHA_DOT];
-    xdot[X_ALPHA_DOT] = acc[0];
-    xdot[X_BETA] = x[X_BETA_DOT];
-    xdot[X_BETA_DOT] = acc[1];
-    servo_state_derivatives(p, x, pickoff, xdot);
+    const double damping = p->servo_on ? p->c_Y2 * rates[1] : 0.0;
+    const double pickoff = z[X_BETA] + u->pickoff_noise;
+
+    /* Pendulous torque -m l e_z2 x f2 = m l (f2y, -f2x, 0) of the specific force. */
+    base_to_outer(b.ca, b.sa, u->a, f1);
+    outer_to_inner(b.cb, b.sb, f1, f2);
+    const double ml = p->m * p->l;
+    const double Q_alpha = -servo_torque(p, z, pickoff) + p->M_X1R
+                         + ml * (b.cb * f2[1]);  /* e_x1 . tau_p, tau_p z-component 0 */
+    const double Q_beta = p->M_Y2R - damping - ml * f2[0];
+
+    /* Total angular momentum about the outer axis, in frame 1 (h2 rotated back by -beta). */
+    h2_in_1[0] = b.cb * b.h2[0] + b.sb * b.h2[2];
+    h2_in_1[1] = b.h2[1];
+    h2_in_1[2] = -b.sb * b.h2[0] + b.cb * b.h2[2];
+    const double L1y = b.h1[1] + h2_in_1[1], L1z = b.h1[2] + h2_in_1[2];
+
+    zdot[X_ALPHA] = rates[0];
+    zdot[Z_P_ALPHA] = Q_alpha + b.w1[2] * L1y - b.w1[1] * L1z;
+    zdot[X_BETA] = rates[1];
+    zdot[Z_P_BETA] = Q_beta - b.w2[2] * b.h2[0] + b.w2[0] * b.h2[2];
+    servo_state_derivatives(p, z, pickoff, zdot);
     return 0;
 }
 
-/* M dq_dot + B domega = 0 across an impulse: with zero rates, zero specific force and no
- * applied torque, the acceleration response to an angular acceleration domega is exactly
- * -M^-1 B domega, so the same code gives the velocity jump for a rate jump domega. */
-int piga_rate_jump(const PigaParameters *p, double x[PIGA_NX], const double d_omega[3])
+/* Absolute tolerance of model state i is rtol * STATE_NOMINAL[i]. */
+static const double STATE_NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
+
+int piga_error_weights(const PigaParameters *p, const double z[PIGA_NX],
+                       const double omega0[3], double rtol, double ewt[PIGA_NX])
 {
-    static const Vec3 zero = {0.0, 0.0, 0.0};
-    double jump[2];
-    if (gimbal_accelerations(p, x[X_ALPHA], 0.0, x[X_BETA], 0.0, zero, d_omega, zero, 0.0,
-                             0.0, jump) != 0)
+    double x[PIGA_NX], M[3];
+    if (piga_rates(p, z, omega0, x) != 0)
         return -1;
-    x[X_ALPHA_DOT] += jump[0];
-    x[X_BETA_DOT] += jump[1];
+    for (int i = 0; i < PIGA_NX; i++) {
+        const double tolerated = rtol * (fabs(x[i]) + STATE_NOMINAL[i]);
+        if (!(tolerated > 0.0))
+            return -1;
+        ewt[i] = 1.0 / tolerated;
+    }
+    mass_matrix(p, 1.0, 0.0, M);
+    ewt[Z_P_ALPHA] /= M[0];
+    ewt[Z_P_BETA] /= M[2];
     return 0;
 }
 

@@ -6,8 +6,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Continuous state: gimbal angles and rates, then the servo compensator's two states. */
+/* Model state: gimbal angles and rates relative to the base, then the servo compensator's two
+ * states. The integrated state z has the generalized momenta in place of the rates
+ * (model.c); the other entries are the same. */
 enum { X_ALPHA, X_ALPHA_DOT, X_BETA, X_BETA_DOT, X_SERVO_INT, X_SERVO_FILT, PIGA_NX };
+enum { Z_P_ALPHA = X_ALPHA_DOT, Z_P_BETA = X_BETA_DOT };
 
 typedef struct {
     double m, l, H;
@@ -21,26 +24,48 @@ typedef struct {
     int noise_seed;
 } PigaParameters;
 
-/* Inputs over one communication step. Base motion: specific force held constant, angular
- * rate a first-order hold omega(t) = omega_k + domega_k (t - t_k), all in base-frame
- * components; and the pickoff noise sample held over the step. */
+/* Inputs over one communication step starting at t_k, in base-frame components. Specific
+ * force held constant; angular rate a first-order hold
+ *
+ *   omega(t) = omega_k + domega (t - t_k) + blend max(0, 1 - (t - t_k) / blend_span),
+ *
+ * where `blend` spreads the small mismatch between the previous step's extrapolation and the
+ * new sample over the step, so that a sampled smooth rate stays continuous (model_glue.c);
+ * and the pickoff noise sample held over the step. */
 typedef struct {
     double a[3];
     double omega_k[3];
     double domega[3];
+    double blend[3];
+    double blend_span;
     double t_k;
     double pickoff_noise;  /* rad, added to beta in the servo's input */
 } BaseMotion;
 
-/* Time derivative of the state x at time t. Returns 0, or -1 if the mass matrix is
- * singular (cannot happen for parameters that pass piga_check_parameters). */
-int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
-                     const double x[PIGA_NX], double xdot[PIGA_NX]);
+/* The base rate of the hold u at time t. */
+void piga_base_rate(const BaseMotion *u, double t, double omega0[3]);
 
-/* A jump d_omega of the base rate (base-frame components) is an angular-acceleration impulse:
- * the gimbal rates in x jump by -M^-1 B d_omega, as momentum balance across it demands.
- * Returns 0, or -1 for a singular mass matrix. */
-int piga_rate_jump(const PigaParameters *p, double x[PIGA_NX], const double d_omega[3]);
+/* Time derivative of the integrated state z at time t. Returns 0, or -1 if the mass matrix
+ * is singular (cannot happen for parameters that pass piga_check_parameters). */
+int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
+                     const double z[PIGA_NX], double zdot[PIGA_NX]);
+
+/* Integrated state z of model state x at base rate omega0 (base-frame components). */
+void piga_momenta(const PigaParameters *p, const double x[PIGA_NX], const double omega0[3],
+                  double z[PIGA_NX]);
+/* Model state x of integrated state z at base rate omega0. A base-rate jump at constant z is
+ * the exact response to an angular-acceleration impulse. Returns 0, or -1 for a singular
+ * mass matrix. */
+int piga_rates(const PigaParameters *p, const double z[PIGA_NX], const double omega0[3],
+               double x[PIGA_NX]);
+/* CVODE's error weights 1/(tolerated local error) at integrated state z, formed in terms of
+ * the model state: rtol relative plus rtol * a nominal value absolute on each entry of x,
+ * and each momentum weighted as its gimbal rate, divided by its diagonal mass. A relative
+ * tolerance on the momenta themselves would be far looser, because they carry the base
+ * rate's share (p_beta ~ I_Y2 omega while beta_dot ~ 1e-4 rad/s). omega0 need only be close
+ * to the base rate. Returns 0, or -1 if no positive weights can be formed. */
+int piga_error_weights(const PigaParameters *p, const double z[PIGA_NX],
+                       const double omega0[3], double rtol, double ewt[PIGA_NX]);
 
 /* The specific force along the input axis recovered from the measured alpha_dot with the
  * quasi-static error model (docs/error-model.md): the inner-axis balance with beta_dot,

@@ -10,10 +10,12 @@
 
 typedef struct {
     PigaParameters params;    /* fixed after initialization */
-    double x[PIGA_NX];        /* model state at the instance's time */
+    double x[PIGA_NX];        /* model state at the instance's time (rates relative to base) */
+    double z[PIGA_NX];        /* the state CVODE integrates (momenta, model.c), once started */
     BaseMotion motion;        /* inputs of the current communication step */
     int32_t motion_started;   /* motion holds the previous step's inputs */
-    int32_t solver_restart;   /* state or inputs jumped since the last step */
+    int32_t solver_restart;   /* CVODE must restart from z at the next step's start */
+    int32_t inputs_varying;   /* the inputs changed at this step's start: stop CVODE at its end */
     NoiseGenerator noise;     /* pickoff and encoder noise */
 } ModelData;
 

@@ -12,9 +12,6 @@
  * are far closer to the null). */
 #define SERVO_LOST_BETA 0.5
 
-/* Absolute tolerance of state i is rtol * STATE_NOMINAL[i]. */
-static const double STATE_NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
-
 static void instance_load_parameters(Instance *inst)
 {
     const double *r = inst->real;
@@ -81,9 +78,9 @@ static void instance_update_outputs(Instance *inst)
     static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
     const BaseMotion *u = &inst->model.motion;
     double omega[3], domega[3], a[3];
+    piga_base_rate(u, inst->time, omega);
     for (int i = 0; i < 3; i++) {
         if (inst->model.motion_started) {
-            omega[i] = u->omega_k[i] + u->domega[i] * (inst->time - u->t_k);
             domega[i] = u->domega[i];
             a[i] = u->a[i];
         } else {
@@ -106,9 +103,16 @@ static int instance_rhs(double t, const double *x, double *xdot, void *user)
     return 0;
 }
 
+static int instance_error_weights(const double *z, double *ewt, void *user)
+{
+    Instance *inst = user;
+    return piga_error_weights(&inst->model.params, z, inst->model.motion.omega_k, inst->rtol,
+                              ewt);
+}
+
 static int instance_set_tolerances(Instance *inst)
 {
-    return solver_set_tolerances(inst->res.solver, inst->rtol, STATE_NOMINAL);
+    return solver_set_weights(inst->res.solver, instance_error_weights);
 }
 
 /* CVODE explains its failures before fmi2DoStep returns fmi2Discard. */
@@ -121,57 +125,97 @@ static void instance_solver_message(void *user, int is_warning, const char *func
         log_discard((Instance *)user, "CVODE %s: %s", function, message);
 }
 
-/* Inputs of the step starting at t, and whether the solver must restart there. The base rate
- * of a step starts from the omega_* inputs; where that differs from the rate the previous
- * step ended with, the base has made a rate jump, i.e. an angular-acceleration impulse, and
- * the gimbal rates jump with it. With this, the first-order hold of a sampled rate stays
- * consistent with its derivative over many steps, not only within one. Continuous inputs
- * (constant, or a rate ramp with constant domega_*) need no restart. Returns 0, or -1 if the
- * jump cannot be computed. */
-static int instance_load_motion(Instance *inst, double t)
+/* Whether the right-hand side's change from `before` to the current inputs at t, over the
+ * step CVODE is about to try, exceeds its local error tolerance: CVODE would then fail its
+ * error test, possibly many times, so a restart (with its own initial step choice) is
+ * cheaper. */
+static int instance_change_needs_restart(Instance *inst, const BaseMotion *before, double t)
+{
+    ModelData *m = &inst->model;
+    double f_before[PIGA_NX], f_now[PIGA_NX], ewt[PIGA_NX], omega[3];
+    piga_base_rate(&m->motion, t, omega);
+    if (piga_derivatives(&m->params, before, t, m->z, f_before) != 0
+        || piga_derivatives(&m->params, &m->motion, t, m->z, f_now) != 0
+        || piga_error_weights(&m->params, m->z, omega, inst->rtol, ewt) != 0)
+        return 1;
+    const double h = solver_next_step_size(inst->res.solver);
+    double sum = 0.0;
+    for (int i = 0; i < PIGA_NX; i++) {
+        const double e = (f_now[i] - f_before[i]) * h * ewt[i];
+        sum += e * e;
+    }
+    return !(sum / PIGA_NX <= 1.0);
+}
+
+/* Inputs of the step [t, t_end], and whether CVODE must stop or restart for them.
+ *
+ * The base rate of a step starts from the omega_* inputs. Where the previous step's first-
+ * order hold ended elsewhere, there are two cases. A master sampling a smooth rate with its
+ * derivative leaves a mismatch of O(h^2 omega''), about half the change of domega_* times h:
+ * that is spread over the step (`blend`), so the rate stays continuous. A larger mismatch is a
+ * rate jump, i.e. an angular-acceleration impulse: the integrated momenta are continuous
+ * through it, so the jump needs no change of state, and the gimbal rates follow from the same
+ * momenta at the new rate.
+ *
+ * Any change of the inputs changes the right-hand side from t on. If CVODE has stepped past t
+ * with the old inputs, or the change is beyond what its error control absorbs, it restarts at
+ * t. While the inputs keep changing, CVODE stops at each step's end, so that the next step's
+ * inputs take over where its history ends. Continuous inputs (constant, or a rate ramp with
+ * constant domega_*) need neither. */
+static void instance_load_motion(Instance *inst, double t, double t_end)
 {
     const double *r = inst->real;
-    BaseMotion *u = &inst->model.motion;
+    ModelData *m = &inst->model;
+    BaseMotion *u = &m->motion;
+    const BaseMotion before = *u;
     const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
-    if (inst->model.motion_started) {
-        double jump[3];
-        int jumped = 0;
-        for (int i = 0; i < 3; i++) {
-            const double omega_end = u->omega_k[i] + u->domega[i] * (t - u->t_k);
-            jump[i] = omega_new[i] - omega_end;
-            /* a master sampling omega(t) = w0 + dw t differs from the hold's extrapolation by
-             * rounding only: no jump, and no solver restart for it */
-            if (fabs(jump[i]) <= 1e-14 * fmax(1.0, fabs(omega_end)))
-                jump[i] = 0.0;
-            jumped |= jump[i] != 0.0;
-        }
-        if (jumped) {
-            if (piga_rate_jump(&inst->model.params, inst->model.x, jump) != 0)
-                return -1;
-            inst->model.solver_restart = 1;
-        }
-    }
     const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
     const double domega_new[3] = {r[VR_domega_x0], r[VR_domega_y0], r[VR_domega_z0]};
-    /* A changed specific force or angular acceleration makes the right-hand side jump: CVODE,
-     * which may have stepped past t with the old inputs, restarts from the state at t. */
-    for (int i = 0; i < 3; i++)
-        if (a_new[i] != u->a[i] || domega_new[i] != u->domega[i])
-            inst->model.solver_restart = 1;
+    double omega_end[3], mismatch[3];
+    piga_base_rate(u, t, omega_end);
+    int changed = 0, smooth = 1;
+    for (int i = 0; i < 3; i++) {
+        mismatch[i] = omega_end[i] - omega_new[i];
+        /* a master sampling omega(t) = w0 + dw t differs from the hold by rounding only */
+        if (fabs(mismatch[i]) <= 1e-14 * fmax(1.0, fabs(omega_end[i])))
+            mismatch[i] = 0.0;
+        smooth &= fabs(mismatch[i]) <= fabs(domega_new[i] - u->domega[i]) * (t - u->t_k);
+        changed |= mismatch[i] != 0.0 || a_new[i] != u->a[i] || domega_new[i] != u->domega[i];
+    }
     for (int i = 0; i < 3; i++) {
         u->a[i] = a_new[i];
         u->omega_k[i] = omega_new[i];
         u->domega[i] = domega_new[i];
+        u->blend[i] = smooth ? mismatch[i] : 0.0;
     }
-    if (inst->model.params.pickoff_noise > 0.0) {  /* a new sample held over this step */
-        u->pickoff_noise = inst->model.params.pickoff_noise * noise_normal(&inst->model.noise);
-        inst->model.solver_restart = 1;
+    u->blend_span = t_end - t;
+    if (m->params.pickoff_noise > 0.0) {  /* a new sample held over this step */
+        u->pickoff_noise = m->params.pickoff_noise * noise_normal(&m->noise);
+        changed = 1;
     }
     u->t_k = t;
-    inst->model.motion_started = 1;
-    return 0;
+    if (!m->motion_started) {
+        /* the start state's rates are relative to the base rate at the start */
+        memset(u->blend, 0, sizeof u->blend);
+        piga_momenta(&m->params, m->x, omega_new, m->z);
+        m->solver_restart = 1;
+        m->motion_started = 1;
+        changed = 0;  /* nothing to compare with yet */
+    } else if (changed && !m->solver_restart
+               && (solver_stepped_past(inst->res.solver, t)
+                   || instance_change_needs_restart(inst, &before, t))) {
+        m->solver_restart = 1;
+    }
+    m->inputs_varying = changed;
 }
 
+/* The model state x at the instance's time from the integrated state z. */
+static int instance_state_from_solver(Instance *inst)
+{
+    double omega[3];
+    piga_base_rate(&inst->model.motion, inst->time, omega);
+    return piga_rates(&inst->model.params, inst->model.z, omega, inst->model.x);
+}
 
 /* --- hooks of the shared FMI layer (instance.h) ----------------------------------------- */
 
@@ -191,7 +235,9 @@ void model_reset(Instance *inst)
 {
     inst->model.solver_restart = 1;
     memset(&inst->model.motion, 0, sizeof inst->model.motion);
+    memset(inst->model.z, 0, sizeof inst->model.z);
     inst->model.motion_started = 0;
+    inst->model.inputs_varying = 0;
     instance_load_parameters(inst);
     instance_start_state(inst);
 }
@@ -245,12 +291,9 @@ fmi2Status model_exit_initialization(Instance *inst)
 fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
 {
     ModelData *m = &inst->model;
-    if (instance_load_motion(inst, inst->time) != 0) {
-        log_error(inst, "fmi2DoStep: singular mass matrix at t = %.17g", inst->time);
-        return fmi2Error;
-    }
+    instance_load_motion(inst, inst->time, t_end);
     if (m->solver_restart) {
-        const int flag = solver_reinit(inst->res.solver, inst->time, m->x);
+        const int flag = solver_reinit(inst->res.solver, inst->time, m->z);
         if (flag != 0) {
             log_error(inst, "fmi2DoStep: CVodeReInit failed (%s)", solver_flag_name(flag));
             return fmi2Error;
@@ -258,18 +301,20 @@ fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
         log_event(inst, "fmi2DoStep: solver restarted at t = %.17g", inst->time);
         m->solver_restart = 0;
     }
-    const int flag = solver_advance(inst->res.solver, t_end, m->x, reached);
+    const int flag = solver_advance(inst->res.solver, t_end, m->inputs_varying, m->z, reached);
+    inst->time = flag != 0 ? *reached : t_end;  /* outputs belong to the time reached */
+    if (instance_state_from_solver(inst) != 0) {
+        log_error(inst, "fmi2DoStep: singular mass matrix at t = %.17g", inst->time);
+        return fmi2Error;
+    }
     instance_encoder_reading(inst, 0, 1);
+    instance_update_outputs(inst);
     if (flag != 0) {
         log_discard(inst, "fmi2DoStep: CVODE stopped at t = %.17g before %.17g (%s)",
                     *reached, t_end, solver_flag_name(flag));
         m->solver_restart = 1;
-        inst->time = *reached;  /* outputs belong to the time reached */
-        instance_update_outputs(inst);
         return fmi2Discard;
     }
-    inst->time = t_end;
-    instance_update_outputs(inst);
     /* With the servo on, beta that far from the null means the loop has lost the gimbal (an
      * unstable design): say so now rather than let CVODE grind through a whirling gimbal. */
     if (m->params.servo_on && fabs(m->x[X_BETA]) > SERVO_LOST_BETA) {

@@ -22,9 +22,11 @@ struct Solver {
     SUNMatrix jac;
     SUNLinearSolver linsol;
     SolverRhs rhs;
+    SolverWeights weights;
     SolverMessage message;
     void *user;
     long reinits;
+    int stop_time_set;          /* a stop time may still be set in CVODE */
     SolverStats before_reinit;  /* CVODE's counters restart at every CVodeReInit */
 };
 
@@ -65,6 +67,12 @@ static int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, v
     }
     N_VSetArrayPointer(NULL, s->column);
     return flag;
+}
+
+static int cvode_weights(N_Vector y, N_Vector ewt, void *data)
+{
+    Solver *s = data;
+    return s->weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), s->user) == 0 ? 0 : -1;
 }
 
 static void cvode_error(int code, const char *module, const char *function, char *msg,
@@ -146,6 +154,12 @@ int solver_set_tolerances(Solver *s, double rtol, const double *nominal)
     return CVodeSVtolerances(s->cvode, rtol, s->abstol);
 }
 
+int solver_set_weights(Solver *s, SolverWeights weights)
+{
+    s->weights = weights;
+    return CVodeWFtolerances(s->cvode, cvode_weights);
+}
+
 int solver_reinit(Solver *s, double t0, const double *x0)
 {
     memcpy(N_VGetArrayPointer(s->y), x0, (size_t)s->n * sizeof(double));
@@ -162,12 +176,25 @@ static int all_finite(const double *v, int n)
     return 1;
 }
 
-int solver_advance(Solver *s, double t_out, double *x, double *t_reached)
+int solver_advance(Solver *s, double t_out, int stop_at_t_out, double *x, double *t_reached)
 {
-    /* No stop time: CVODE takes the steps its error control allows, possibly past t_out, and
-     * interpolates the state at t_out. Forcing a step end at every communication point made
-     * it take 16 times more steps (docs/performance.md). Where the inputs change, the caller
-     * restarts from the interpolated state, so no step ever uses inputs it should not. */
+    /* Without a stop time CVODE takes the steps its error control allows, possibly past t_out,
+     * and interpolates the state at t_out: forcing a step end at every communication point
+     * made it take 16 times more steps (docs/performance.md). Where the inputs keep changing,
+     * the caller asks for the stop, so that the next step's inputs take over exactly where
+     * CVODE's history ends, with no restart. */
+    if (stop_at_t_out) {
+        const int flag = CVodeSetStopTime(s->cvode, t_out);
+        if (flag != CV_SUCCESS)
+            return flag;
+        s->stop_time_set = 1;
+    } else if (s->stop_time_set) {
+        /* SUNDIALS 6.4 has no CVodeClearStopTime: move the old stop time out of reach */
+        const int flag = CVodeSetStopTime(s->cvode, DBL_MAX);
+        if (flag != CV_SUCCESS)
+            return flag;
+        s->stop_time_set = 0;
+    }
     sunrealtype t = 0.0;
     int flag = CVode(s->cvode, t_out, s->y, &t, CV_NORMAL);
     const double *y = N_VGetArrayPointer(s->y);
@@ -187,6 +214,18 @@ int solver_advance(Solver *s, double t_out, double *x, double *t_reached)
     memcpy(x, y, (size_t)s->n * sizeof(double));
     *t_reached = t;
     return 0;
+}
+
+double solver_next_step_size(const Solver *s)
+{
+    sunrealtype h = 0.0;
+    return CVodeGetCurrentStep(s->cvode, &h) == CV_SUCCESS ? fabs(h) : 0.0;
+}
+
+int solver_stepped_past(const Solver *s, double t)
+{
+    sunrealtype tn = 0.0;
+    return CVodeGetCurrentTime(s->cvode, &tn) != CV_SUCCESS || tn > t;
 }
 
 const char *solver_flag_name(int flag)

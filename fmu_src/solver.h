@@ -8,6 +8,9 @@
 /* Right-hand side: returns 0 on success, > 0 for a recoverable failure (CVODE retries with a
  * smaller step), < 0 to abort. */
 typedef int (*SolverRhs)(double t, const double *x, double *xdot, void *user);
+/* Error weights: ewt[i] = 1 / (the tolerated local error of state i) at state y; returns 0,
+ * or non-zero if they cannot be formed. */
+typedef int (*SolverWeights)(const double *y, double *ewt, void *user);
 /* Receives CVODE's own messages: warnings (is_warning = 1) and the reasons of failures. */
 typedef void (*SolverMessage)(void *user, int is_warning, const char *function,
                               const char *message);
@@ -21,14 +24,26 @@ void solver_free(Solver *s);
 /* Tolerances: rtol relative, rtol * nominal[i] absolute. Returns 0 or a CVODE flag. */
 int solver_set_tolerances(Solver *s, double rtol, const double *nominal);
 
+/* Error weights from a function instead of tolerances (CVODE's rtol is then unused). Returns
+ * 0 or a CVODE flag. */
+int solver_set_weights(Solver *s, SolverWeights weights);
+
 /* Restart the integration from x0 at t0 (after a jump of state or inputs). */
 int solver_reinit(Solver *s, double t0, const double *x0);
 
-/* Integrate to t_out (CVODE may step beyond it and interpolates). *t_reached must hold the
- * step's start on entry. On success (return 0) x holds the state at t_out = *t_reached; on
- * failure (a CVODE flag < 0) x and *t_reached hold the last usable state and its time, or
- * are unchanged. A non-finite result is a failure. */
-int solver_advance(Solver *s, double t_out, double *x, double *t_reached);
+/* Integrate to t_out. With stop_at_t_out CVODE's last step ends exactly at t_out; without,
+ * CVODE may step beyond it and interpolates. *t_reached must hold the step's start on entry.
+ * On success (return 0) x holds the state at t_out = *t_reached; on failure (a CVODE flag
+ * < 0) x and *t_reached hold the last usable state and its time, or are unchanged. A
+ * non-finite result is a failure. */
+int solver_advance(Solver *s, double t_out, int stop_at_t_out, double *x, double *t_reached);
+
+/* Whether CVODE has integrated beyond t (so a change of the right-hand side from t on needs
+ * a restart at t). */
+int solver_stepped_past(const Solver *s, double t);
+
+/* The step size CVODE will try next (0 if unknown). */
+double solver_next_step_size(const Solver *s);
 
 /* Human-readable name of a CVODE return flag. */
 const char *solver_flag_name(int flag);

@@ -51,7 +51,7 @@
 #include "model.h"
 #include "variables.h"
 
-/* Same values as STATE_NOMINAL in fmu_src/fmi2_api.c and MAX_INTERNAL_STEPS in solver.c. */
+/* Same values as STATE_NOMINAL in fmu_src/model_glue.c and MAX_INTERNAL_STEPS in solver.c. */
 static const double NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
 #define MAX_INTERNAL_STEPS 500000
 
@@ -208,10 +208,16 @@ int main(int argc, char **argv)
     if (fused && N_VEnableFusedOps_Serial(y, SUNTRUE) != 0)
         return 1;
     double *x = N_VGetArrayPointer(y), *at = N_VGetArrayPointer(atol);
-    for (int i = 0; i < PIGA_NX; i++) {
-        x[i] = 0.0;  /* alpha, beta and rates at rest; servo filter state = beta_start = 0 */
+    /* alpha, beta and rates at rest relative to the base; servo filter state = beta_start =
+     * 0; integrated as momenta, with momentum tolerances, as model_glue.c does */
+    const double rest[PIGA_NX] = {0.0};
+    piga_momenta(&pb.p, rest, omega, x);
+    double scale_alpha, scale_beta;
+    piga_momentum_nominal(&pb.p, 1.0, &scale_alpha, &scale_beta);
+    for (int i = 0; i < PIGA_NX; i++)
         at[i] = rtol * NOMINAL[i];
-    }
+    at[Z_P_ALPHA] *= scale_alpha;
+    at[Z_P_BETA] *= scale_beta;
     const double t0_wall = now();
     if (CVodeInit(cv, rhs, 0.0, y) != CV_SUCCESS || CVodeSetUserData(cv, &pb) != CV_SUCCESS
         || CVodeSVtolerances(cv, rtol, atol) != CV_SUCCESS

@@ -24,26 +24,30 @@ typedef struct {
     int noise_seed;
 } PigaParameters;
 
-/* Inputs over one communication step starting at t_k, in base-frame components. Specific
- * force held constant; angular rate a first-order hold
+/* Inputs over one communication step starting at t_k, in base-frame components: specific
+ * force held constant, the pickoff noise sample held over the step, and the angular rate
  *
- *   omega(t) = omega_k + domega (t - t_k) + blend max(0, 1 - (t - t_k) / blend_span),
+ *   omega(t) = omega_k + domega s + curvature s^2 / 2 + c(s),   s = t - t_k,
  *
- * where `blend` spreads the small mismatch between the previous step's extrapolation and the
- * new sample over the step, so that a sampled smooth rate stays continuous (model_glue.c);
- * and the pickoff noise sample held over the step. */
+ * the first-order hold of the sampled rate and its derivative, with a curvature where the
+ * samples show a smooth signal, and a correction c that starts with the value and slope
+ * mismatch of the previous step's hold (blend, blend_slope) and fades out over blend_span
+ * (a cubic Hermite, zero from blend_span on). Set up in model_glue.c, so that a smooth
+ * sampled rate gives a continuously differentiable hold. */
 typedef struct {
     double a[3];
     double omega_k[3];
     double domega[3];
+    double curvature[3];
     double blend[3];
+    double blend_slope[3];
     double blend_span;
     double t_k;
     double pickoff_noise;  /* rad, added to beta in the servo's input */
 } BaseMotion;
 
-/* The base rate of the hold u at time t. */
-void piga_base_rate(const BaseMotion *u, double t, double omega0[3]);
+/* The base rate of the hold u at time t, and its derivative. */
+void piga_base_rate(const BaseMotion *u, double t, double omega0[3], double domega0[3]);
 
 /* Time derivative of the integrated state z at time t. Returns 0, or -1 if the mass matrix
  * is singular (cannot happen for parameters that pass piga_check_parameters). */

@@ -78,10 +78,9 @@ static void instance_update_outputs(Instance *inst)
     static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
     const BaseMotion *u = &inst->model.motion;
     double omega[3], domega[3], a[3];
-    piga_base_rate(u, inst->time, omega);
+    piga_base_rate(u, inst->time, omega, domega);
     for (int i = 0; i < 3; i++) {
         if (inst->model.motion_started) {
-            domega[i] = u->domega[i];
             a[i] = u->a[i];
         } else {
             omega[i] = inst->real[omega_vr[i]];
@@ -133,7 +132,7 @@ static int instance_change_needs_restart(Instance *inst, const BaseMotion *befor
 {
     ModelData *m = &inst->model;
     double f_before[PIGA_NX], f_now[PIGA_NX], ewt[PIGA_NX], omega[3];
-    piga_base_rate(&m->motion, t, omega);
+    piga_base_rate(&m->motion, t, omega, NULL);
     if (piga_derivatives(&m->params, before, t, m->z, f_before) != 0
         || piga_derivatives(&m->params, &m->motion, t, m->z, f_now) != 0
         || piga_error_weights(&m->params, m->z, omega, inst->rtol, ewt) != 0)
@@ -149,13 +148,18 @@ static int instance_change_needs_restart(Instance *inst, const BaseMotion *befor
 
 /* Inputs of the step [t, t_end], and whether CVODE must stop or restart for them.
  *
- * The base rate of a step starts from the omega_* inputs. Where the previous step's first-
- * order hold ended elsewhere, there are two cases. A master sampling a smooth rate with its
- * derivative leaves a mismatch of O(h^2 omega''), about half the change of domega_* times h:
- * that is spread over the step (`blend`), so the rate stays continuous. A larger mismatch is a
- * rate jump, i.e. an angular-acceleration impulse: the integrated momenta are continuous
- * through it, so the jump needs no change of state, and the gimbal rates follow from the same
- * momenta at the new rate.
+ * The base rate of a step is the first-order hold of the omega_* and domega_* samples. Where
+ * the samples of two steps agree with a smooth signal (the trapezoidal rule holds to a
+ * quarter of the slope change), the hold also gets the curvature the slope change shows.
+ * Where the previous step's hold ended elsewhere, there are two cases:
+ *  - a master sampling a smooth rate leaves a value mismatch below the step times the slope
+ *    mismatch plus the slope change (O(h^2 omega'') without curvature, O(h^3 omega''') with
+ *    it, against O(h omega'') for the slope change). Value and slope mismatch are
+ *    blended out over the step by a cubic Hermite, so the rate stays continuously
+ *    differentiable: CVODE then needs no restart, and few steps for the hold's seams;
+ *  - a larger mismatch is a rate jump, i.e. an angular-acceleration impulse. The integrated
+ *    momenta are continuous through it, so the jump needs no change of state; the gimbal
+ *    rates follow from the same momenta at the new rate.
  *
  * Any change of the inputs changes the right-hand side from t on. If CVODE has stepped past t
  * with the old inputs, or the change is beyond what its error control absorbs, it restarts at
@@ -171,22 +175,36 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
     const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
     const double domega_new[3] = {r[VR_domega_x0], r[VR_domega_y0], r[VR_domega_z0]};
-    double omega_end[3], mismatch[3];
-    piga_base_rate(u, t, omega_end);
+    const double h_prev = t - u->t_k;
+    double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
+    piga_base_rate(u, t, omega_end, slope_end);
     int changed = 0, smooth = 1;
     for (int i = 0; i < 3; i++) {
-        mismatch[i] = omega_end[i] - omega_new[i];
         /* a master sampling omega(t) = w0 + dw t differs from the hold by rounding only */
+        mismatch[i] = omega_end[i] - omega_new[i];
         if (fabs(mismatch[i]) <= 1e-14 * fmax(1.0, fabs(omega_end[i])))
             mismatch[i] = 0.0;
-        smooth &= fabs(mismatch[i]) <= fabs(domega_new[i] - u->domega[i]) * (t - u->t_k);
-        changed |= mismatch[i] != 0.0 || a_new[i] != u->a[i] || domega_new[i] != u->domega[i];
+        slope_mismatch[i] = slope_end[i] - domega_new[i];
+        if (fabs(slope_mismatch[i]) <= 1e-14 * fmax(1.0, fabs(slope_end[i])))
+            slope_mismatch[i] = 0.0;
+        const double slope_change = domega_new[i] - u->domega[i];
+        /* (either bound alone fails where its quantity crosses zero) */
+        smooth &= fabs(mismatch[i]) <= (fabs(slope_mismatch[i]) + fabs(slope_change)) * h_prev;
+        const double trapezoid = omega_new[i] - u->omega_k[i]
+                               - 0.5 * h_prev * (u->domega[i] + domega_new[i]);
+        curvature[i] = m->motion_started && h_prev > 0.0
+                           && fabs(trapezoid) <= 0.25 * fabs(slope_change) * h_prev
+                       ? slope_change / h_prev : 0.0;
+        changed |= mismatch[i] != 0.0 || slope_mismatch[i] != 0.0
+                 || curvature[i] != u->curvature[i] || a_new[i] != u->a[i];
     }
     for (int i = 0; i < 3; i++) {
         u->a[i] = a_new[i];
         u->omega_k[i] = omega_new[i];
         u->domega[i] = domega_new[i];
+        u->curvature[i] = curvature[i];
         u->blend[i] = smooth ? mismatch[i] : 0.0;
+        u->blend_slope[i] = smooth ? slope_mismatch[i] : 0.0;
     }
     u->blend_span = t_end - t;
     if (m->params.pickoff_noise > 0.0) {  /* a new sample held over this step */
@@ -197,6 +215,7 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     if (!m->motion_started) {
         /* the start state's rates are relative to the base rate at the start */
         memset(u->blend, 0, sizeof u->blend);
+        memset(u->blend_slope, 0, sizeof u->blend_slope);
         piga_momenta(&m->params, m->x, omega_new, m->z);
         m->solver_restart = 1;
         m->motion_started = 1;
@@ -213,7 +232,7 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
 static int instance_state_from_solver(Instance *inst)
 {
     double omega[3];
-    piga_base_rate(&inst->model.motion, inst->time, omega);
+    piga_base_rate(&inst->model.motion, inst->time, omega, NULL);
     return piga_rates(&inst->model.params, inst->model.z, omega, inst->model.x);
 }
 

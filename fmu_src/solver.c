@@ -225,7 +225,10 @@ double solver_next_step_size(const Solver *s)
 int solver_stepped_past(const Solver *s, double t)
 {
     sunrealtype tn = 0.0;
-    return CVodeGetCurrentTime(s->cvode, &tn) != CV_SUCCESS || tn > t;
+    if (CVodeGetCurrentTime(s->cvode, &tn) != CV_SUCCESS)
+        return 1;
+    /* a step ended at a stop time lands there up to CVODE's roundoff */
+    return tn - t > 100.0 * DBL_EPSILON * fmax(fabs(t), solver_next_step_size(s));
 }
 
 const char *solver_flag_name(int flag)

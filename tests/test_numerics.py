@@ -1,4 +1,4 @@
-"""Numerics: first-order hold of the base rate, communication-step independence, agreement
+"""Numerics: the hold of the base rate between communication points, communication-step independence, agreement
 with the independent numpy reference model (scripts/reference_model.py)."""
 import numpy as np
 import pytest
@@ -19,21 +19,55 @@ def held_rate(t):
     return u
 
 
-def alpha_at_1s(fmu, inputs, h):
-    r = simulate(fmu, 1.0, h, inputs=inputs, rtol=1e-11, outputs=("alpha",))
-    return r["alpha"][-1]
+def alpha_over_1s(fmu, inputs, h, logger=None):
+    instance = fmu.instantiate(logger=logger, logging_on=True) if logger else None
+    return simulate(fmu, 1.0, h, inputs=inputs, rtol=1e-11, outputs=("alpha",),
+                    instance=instance)
 
 
-def test_first_order_hold_reproduces_a_sampled_sinusoid_to_second_order(fmu):
-    """omega and domega sampled at the communication points: second order, because the FMU
-    also turns the O(h^2) rate jump at each communication point into an impulse."""
-    exact = alpha_at_1s(fmu, sine_rate, 1.25e-4)
-    err = {h: abs(alpha_at_1s(fmu, sine_rate, h) - exact) for h in (4e-3, 2e-3, 1e-3)}
-    # halving h divides the error by about 4: O(h^2)
-    assert err[4e-3] / err[2e-3] > 3.3 and err[2e-3] / err[1e-3] > 3.3
-    # and the zero-order hold is first order only, far worse at 1 ms
-    zoh = abs(alpha_at_1s(fmu, held_rate, 1e-3) - exact)
-    assert zoh > 50 * err[1e-3]
+def max_alpha_error(result, reference):
+    k = np.searchsorted(reference.time, result.time - 1e-12)
+    assert np.allclose(reference.time[k], result.time, atol=1e-12)
+    return np.max(np.abs(result["alpha"] - reference["alpha"][k]))
+
+
+def test_sampled_smooth_rate_converges_to_third_order(fmu):
+    """omega and domega sampled at the communication points: the hold adds the curvature the
+    samples show and blends the seams out, so the largest alpha error over the run falls
+    about eightfold per halving of h (measured 7.0, 7.7, 7.9 from 8 ms to 1 ms; the
+    first-order hold with rate-jump impulses it replaced was second order, 4.0, with
+    2.2e-6 rad at 1 ms against 8.5e-8 now)."""
+    exact = alpha_over_1s(fmu, sine_rate, 6.25e-5)
+    err = {h: max_alpha_error(alpha_over_1s(fmu, sine_rate, h), exact)
+           for h in (4e-3, 2e-3, 1e-3)}
+    assert err[4e-3] / err[2e-3] > 6.5 and err[2e-3] / err[1e-3] > 6.5, err
+    assert err[1e-3] < 2e-7, err
+    # the zero-order hold (no domega) is first order only, far worse at 1 ms
+    zoh = max_alpha_error(alpha_over_1s(fmu, held_rate, 1e-3), exact)
+    assert zoh > 1000 * err[1e-3]
+
+
+def test_smooth_inputs_do_not_restart_the_solver(fmu, log):
+    """A sampled smooth rate changes the inputs at every step, yet CVODE restarts only at the
+    start and at the first change (after a first step it took freely), not in every step."""
+    alpha_over_1s(fmu, sine_rate, 1e-3, logger=log)
+    restarts = [m for _, _, m in log.records if "solver restarted" in m]
+    assert 1 <= len(restarts) <= 2, restarts
+
+
+def test_a_rate_step_is_an_angular_acceleration_impulse(fmu):
+    """Free gimbals without products of inertia, base rate about the outer axis stepping
+    from 0 to 1 rad/s at t = 0.1 s: nothing can torque the outer assembly about its axis, so
+    its inertial rate stays 0 and the relative rate jumps to -1 at once. alpha then falls
+    as -(t - 0.1) exactly; a rate blended over one step instead would lag by h/2."""
+    params = dict(servo_on=False, J_X1Y1=0.0, J_X1Z1=0.0, J_Y1Z1=0.0)
+    r = simulate(fmu, 0.3, 1e-3, params=params, outputs=("alpha", "alpha_dot", "beta"),
+                 inputs=lambda t: dict(omega_x0=1.0 if t >= 0.1 - 1e-12 else 0.0),
+                 rtol=1e-10)
+    after = r.time > 0.1 + 1e-9
+    assert np.max(np.abs(r["alpha_dot"][after] + 1.0)) < 1e-8
+    assert np.max(np.abs(r["alpha"][after] + (r.time[after] - 0.1))) < 1e-8
+    assert np.max(np.abs(r["beta"])) < 1e-12
 
 
 @pytest.mark.parametrize("params, beta_bound", [(dict(), 1e-8), (dict(servo_on=False), 1e-6)])

@@ -10,7 +10,7 @@ __attribute__((visibility("default"))) void bench_fmu_stats(void *component, lon
 {
     const Instance *inst = component;
     SolverStats st;
-    solver_stats(inst->solver, &st);
+    solver_stats(inst->res.solver, &st);
     out[0] = st.steps;
     out[1] = st.rhs_evals;
     out[2] = st.jac_evals;

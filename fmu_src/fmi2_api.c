@@ -108,10 +108,9 @@ static void set_start_values(Instance *inst)
 /* The first output that is not a finite number, or NULL: never hand NaN or inf to a master. */
 static const char *nonfinite_output(const Instance *inst)
 {
-    for (int vr = 0; vr < MODEL_N_VR; vr++)
-        if (MODEL_VARIABLES[vr].name && MODEL_VARIABLES[vr].type == TYPE_REAL
-            && MODEL_VARIABLES[vr].causality == CAUS_OUTPUT && !isfinite(inst->real[vr]))
-            return MODEL_VARIABLES[vr].name;
+    for (int i = 0; i < MODEL_N_REAL_OUTPUTS; i++)
+        if (!isfinite(inst->real[MODEL_REAL_OUTPUTS[i]]))
+            return MODEL_VARIABLES[MODEL_REAL_OUTPUTS[i]].name;
     return NULL;
 }
 

@@ -67,7 +67,12 @@ void log_message(Instance *inst, fmi2Status status, LogCategory category, const 
 #define log_warning(inst, ...) log_message((inst), fmi2Warning, LOG_WARNING, __VA_ARGS__)
 #define log_discard(inst, ...) log_message((inst), fmi2Discard, LOG_DISCARD, __VA_ARGS__)
 #define log_event(inst, ...) log_message((inst), fmi2OK, LOG_EVENTS, __VA_ARGS__)
-#define log_call(inst, ...) log_message((inst), fmi2OK, LOG_ALL, __VA_ARGS__)
+/* API call traces: checked here, as every call makes one */
+#define log_call(inst, ...)                                                                \
+    do {                                                                                   \
+        if ((inst)->log_enabled & LOG_ALL)                                                 \
+            log_message((inst), fmi2OK, LOG_ALL, __VA_ARGS__);                             \
+    } while (0)
 
 /* 1 (with a logged error) if inst is NULL or its state is not in the mask `allowed`. */
 int instance_call_refused(Instance *inst, const char *function, unsigned allowed);

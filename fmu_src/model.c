@@ -63,59 +63,50 @@ static void outer_to_inner(double cb, double sb, const Vec3 v1, Vec3 v2)
     v2[2] = v1[0] * sb + v1[2] * cb;
 }
 
-/* Mass matrix of the gimbal rates: p = M (alpha_dot, beta_dot) + (the momenta at rest
- * relative to the base). M11 = J_X1 + e_x1.I2.e_x1, M12 = e_x1.I2.e_y2, M22 = I_Y2, with
- * e_x1 = (cos b, 0, sin b) in frame 2. */
-static void mass_matrix(const PigaParameters *p, double cb, double sb, double M[3])
-{
-    Mat3 I2;
-    inertia_tensor(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, &I2);
-    const Vec3 e_x1 = {cb, 0.0, sb};
-    Vec3 tmp;
-    mat_vec(&I2, e_x1, tmp);
-    M[0] = p->J_X1 + dot(e_x1, tmp);
-    M[1] = tmp[1];
-    M[2] = I2.m[1][1];
-}
-
-/* Angular velocities and momenta of the two bodies for given gimbal angles and rates:
- * outer gimbal in frame 1 (w1, h1 = J1 w1), inner gimbal + rotor in frame 2 (w2,
- * h2 = I2 w2 + H e_z2, a gyrostat). */
+/* The two bodies at given gimbal angles: outer gimbal in frame 1 (w1, h1 = J1 w1), inner
+ * gimbal + rotor in frame 2 (w2, h2 = I2 w2 + H e_z2, a gyrostat), and the mass matrix of the
+ * gimbal rates, p = M (alpha_dot, beta_dot) + (the momenta at rest relative to the base):
+ * M11 = J_X1 + e_x1.I2.e_x1, M12 = e_x1.I2.e_y2, M22 = I_Y2, e_x1 = (cos b, 0, sin b) in
+ * frame 2. Velocities and momenta are linear in the rates, so the bodies are formed at rest
+ * and the rates added afterwards. */
 typedef struct {
     double ca, sa, cb, sb;
     Vec3 w1, h1, w2, h2;
+    Mat3 J1, I2;
+    Vec3 I2_e_x1;  /* I2 e_x1: the inner body's momentum per unit alpha_dot */
+    double M11, M12, M22;
 } Bodies;
 
-/* The bodies at rest relative to the base (rates 0): trigonometry and base rate only. */
-static void bodies_at_rest(double alpha, double beta, const Vec3 omega0, Bodies *b)
+static void bodies_at_rest(const PigaParameters *p, double alpha, double beta,
+                           const Vec3 omega0, Bodies *b)
 {
     b->ca = cos(alpha); b->sa = sin(alpha);
     b->cb = cos(beta); b->sb = sin(beta);
+    inertia_tensor(p->J_X1, p->J_Y1, p->J_Z1, p->J_X1Y1, p->J_X1Z1, p->J_Y1Z1, &b->J1);
+    inertia_tensor(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, &b->I2);
     base_to_outer(b->ca, b->sa, omega0, b->w1);
     outer_to_inner(b->cb, b->sb, b->w1, b->w2);
+    mat_vec(&b->J1, b->w1, b->h1);
+    mat_vec(&b->I2, b->w2, b->h2);
+    b->h2[2] += p->H;
+    const Vec3 e_x1 = {b->cb, 0.0, b->sb};
+    mat_vec(&b->I2, e_x1, b->I2_e_x1);
+    b->M11 = b->J1.m[0][0] + dot(e_x1, b->I2_e_x1);
+    b->M12 = b->I2_e_x1[1];
+    b->M22 = b->I2.m[1][1];
 }
 
-/* Adds the gimbal rates to the rates at rest (alpha_dot e_x1 on both bodies, beta_dot e_y2 on
- * the inner one) and computes the momenta. */
-static void bodies_moving(const PigaParameters *p, double alpha_dot, double beta_dot, Bodies *b)
+/* Adds the gimbal rates: alpha_dot e_x1 on both bodies, beta_dot e_y2 on the inner one. */
+static void bodies_add_rates(double alpha_dot, double beta_dot, Bodies *b)
 {
     b->w1[0] += alpha_dot;
     b->w2[0] += alpha_dot * b->cb;
     b->w2[1] += beta_dot;
     b->w2[2] += alpha_dot * b->sb;
-    Mat3 J1, I2;
-    inertia_tensor(p->J_X1, p->J_Y1, p->J_Z1, p->J_X1Y1, p->J_X1Z1, p->J_Y1Z1, &J1);
-    inertia_tensor(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, &I2);
-    mat_vec(&J1, b->w1, b->h1);
-    mat_vec(&I2, b->w2, b->h2);
-    b->h2[2] += p->H;
-}
-
-static void bodies(const PigaParameters *p, double alpha, double alpha_dot, double beta,
-                   double beta_dot, const Vec3 omega0, Bodies *b)
-{
-    bodies_at_rest(alpha, beta, omega0, b);
-    bodies_moving(p, alpha_dot, beta_dot, b);
+    for (int i = 0; i < 3; i++) {
+        b->h1[i] += alpha_dot * b->J1.m[i][0];
+        b->h2[i] += alpha_dot * b->I2_e_x1[i] + beta_dot * b->I2.m[i][1];
+    }
 }
 
 /* Generalized momenta: the angular momentum of everything the axis carries, along the axis. */
@@ -149,24 +140,17 @@ void piga_base_rate(const BaseMotion *u, double t, double omega0[3], double dome
     }
 }
 
-/* Gimbal rates from the momenta: M (alpha_dot, beta_dot) = p - p(rates 0). Fills b with the
- * bodies at those rates. Returns 0, or -1 for a singular mass matrix. */
-static int rates_from_momenta(const PigaParameters *p, const double z[PIGA_NX],
-                              const Vec3 omega0, Bodies *b, double rates[2])
+/* Gimbal rates from the momenta: M (alpha_dot, beta_dot) = p - p(rates 0), with b the bodies
+ * at rest. Returns 0, or -1 for a singular mass matrix. */
+static int rates_from_momenta(const Bodies *b, const double z[PIGA_NX], double rates[2])
 {
-    bodies_at_rest(z[X_ALPHA], z[X_BETA], omega0, b);
-    Bodies rest = *b;
-    bodies_moving(p, 0.0, 0.0, &rest);
-    double M[3];
-    mass_matrix(p, rest.cb, rest.sb, M);
-    const double r1 = z[Z_P_ALPHA] - momentum_alpha(&rest);
-    const double r2 = z[Z_P_BETA] - momentum_beta(&rest);
-    const double det = M[0] * M[2] - M[1] * M[1];
+    const double r1 = z[Z_P_ALPHA] - momentum_alpha(b);
+    const double r2 = z[Z_P_BETA] - momentum_beta(b);
+    const double det = b->M11 * b->M22 - b->M12 * b->M12;
     if (!(det > 0.0))
         return -1;
-    rates[0] = (r1 * M[2] - M[1] * r2) / det;
-    rates[1] = (M[0] * r2 - M[1] * r1) / det;
-    bodies_moving(p, rates[0], rates[1], b);
+    rates[0] = (r1 * b->M22 - b->M12 * r2) / det;
+    rates[1] = (b->M11 * r2 - b->M12 * r1) / det;
     return 0;
 }
 
@@ -174,7 +158,8 @@ void piga_momenta(const PigaParameters *p, const double x[PIGA_NX], const double
                   double z[PIGA_NX])
 {
     Bodies b;
-    bodies(p, x[X_ALPHA], x[X_ALPHA_DOT], x[X_BETA], x[X_BETA_DOT], omega0, &b);
+    bodies_at_rest(p, x[X_ALPHA], x[X_BETA], omega0, &b);
+    bodies_add_rates(x[X_ALPHA_DOT], x[X_BETA_DOT], &b);
     memcpy(z, x, PIGA_NX * sizeof z[0]);
     z[Z_P_ALPHA] = momentum_alpha(&b);
     z[Z_P_BETA] = momentum_beta(&b);
@@ -185,7 +170,8 @@ int piga_rates(const PigaParameters *p, const double z[PIGA_NX], const double om
 {
     Bodies b;
     double rates[2];
-    if (rates_from_momenta(p, z, omega0, &b, rates) != 0)
+    bodies_at_rest(p, z[X_ALPHA], z[X_BETA], omega0, &b);
+    if (rates_from_momenta(&b, z, rates) != 0)
         return -1;
     memcpy(x, z, PIGA_NX * sizeof x[0]);
     x[X_ALPHA_DOT] = rates[0];
@@ -204,8 +190,10 @@ int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double t,
     piga_base_rate(u, t, omega0, NULL);
     Bodies b;
     double rates[2];
-    if (rates_from_momenta(p, z, omega0, &b, rates) != 0)
+    bodies_at_rest(p, z[X_ALPHA], z[X_BETA], omega0, &b);
+    if (rates_from_momenta(&b, z, rates) != 0)
         return -1;
+    bodies_add_rates(rates[0], rates[1], &b);
     const double damping = p->servo_on ? p->c_Y2 * rates[1] : 0.0;
     const double pickoff = z[X_BETA] + u->pickoff_noise;
 
@@ -237,7 +225,7 @@ static const double STATE_NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
 int piga_error_weights(const PigaParameters *p, const double z[PIGA_NX],
                        const double omega0[3], double rtol, double ewt[PIGA_NX])
 {
-    double x[PIGA_NX], M[3];
+    double x[PIGA_NX];
     if (piga_rates(p, z, omega0, x) != 0)
         return -1;
     for (int i = 0; i < PIGA_NX; i++) {
@@ -246,9 +234,8 @@ int piga_error_weights(const PigaParameters *p, const double z[PIGA_NX],
             return -1;
         ewt[i] = 1.0 / tolerated;
     }
-    mass_matrix(p, 1.0, 0.0, M);
-    ewt[Z_P_ALPHA] /= M[0];
-    ewt[Z_P_BETA] /= M[2];
+    ewt[Z_P_ALPHA] /= p->J_X1 + p->I_X2;  /* the diagonal masses at beta = 0 */
+    ewt[Z_P_BETA] /= p->I_Y2;
     return 0;
 }
 
@@ -383,13 +370,12 @@ int32_t piga_encoder_reading(const PigaParameters *p, double alpha, double noise
 
 /* --- compensated output ------------------------------------------------------------------- */
 
-double piga_compensated_specific_force(const PigaParameters *p, const double x[PIGA_NX],
-                                       const double omega0[3], const double domega0[3],
-                                       const double a0[3])
+static double compensated_specific_force(const PigaParameters *p, double ca, double sa,
+                                         double cb, double sb, double alpha_dot,
+                                         const double omega0[3], const double domega0[3],
+                                         const double a0[3])
 {
-    const double alpha = x[X_ALPHA], beta = x[X_BETA];
-    const double ca = cos(alpha), sa = sin(alpha), cb = cos(beta), sb = sin(beta);
-    const double s2b = sin(2.0 * beta), c2b = cos(2.0 * beta);
+    const double s2b = 2.0 * sb * cb, c2b = (cb - sb) * (cb + sb);
     const double K1 = (p->I_Z2 - p->I_X2) * s2b - 2.0 * p->J_X2Z2 * c2b;
     const double K2 = p->J_X2Y2 * sb - p->J_Y2Z2 * cb;
     const double G2 = (p->I_Z2 - p->I_X2) * c2b + 2.0 * p->J_X2Z2 * s2b;
@@ -400,9 +386,34 @@ double piga_compensated_specific_force(const PigaParameters *p, const double x[P
     const double d1z = -domega0[1] * sa + domega0[2] * ca;
     const double aZ1 = -a0[1] * sa + a0[2] * ca;
     const double ml = p->m * p->l;
-    const double u = x[X_ALPHA_DOT] + wx;  /* inertial rate of the outer gimbal */
+    const double u = alpha_dot + wx;  /* inertial rate of the outer gimbal */
     const double B = (G2 - p->I_Y2) * wZ1 + 2.0 * K2 * wY1;
     const double rest = -ml * aZ1 * sb - p->M_Y2R + p->H * sb * wZ1 + p->I_Y2 * d1y + K2 * d1z
                       + M12 * wY1 * wZ1 + K2 * wx * wY1 - p->I_Y2 * wx * wZ1 + 0.5 * K1 * wZ1 * wZ1;
     return (0.5 * K1 * u * u + (p->H * cb + B) * u - rest) / (ml * cb);
+}
+
+double piga_compensated_specific_force(const PigaParameters *p, const double x[PIGA_NX],
+                                       const double omega0[3], const double domega0[3],
+                                       const double a0[3])
+{
+    return compensated_specific_force(p, cos(x[X_ALPHA]), sin(x[X_ALPHA]), cos(x[X_BETA]),
+                                      sin(x[X_BETA]), x[X_ALPHA_DOT], omega0, domega0, a0);
+}
+
+int piga_observe(const PigaParameters *p, const double z[PIGA_NX], const double omega0[3],
+                 const double domega0[3], const double a0[3], double x[PIGA_NX],
+                 double *a_comp)
+{
+    Bodies b;
+    double rates[2];
+    bodies_at_rest(p, z[X_ALPHA], z[X_BETA], omega0, &b);
+    if (rates_from_momenta(&b, z, rates) != 0)
+        return -1;
+    memcpy(x, z, PIGA_NX * sizeof x[0]);
+    x[X_ALPHA_DOT] = rates[0];
+    x[X_BETA_DOT] = rates[1];
+    *a_comp = compensated_specific_force(p, b.ca, b.sa, b.cb, b.sb, rates[0], omega0, domega0,
+                                         a0);
+    return 0;
 }

@@ -80,6 +80,12 @@ double piga_compensated_specific_force(const PigaParameters *p, const double x[P
                                        const double omega0[3], const double domega0[3],
                                        const double a0[3]);
 
+/* piga_rates and piga_compensated_specific_force in one, sharing the trigonometry: what a
+ * communication point needs. Returns 0, or -1 for a singular mass matrix. */
+int piga_observe(const PigaParameters *p, const double z[PIGA_NX], const double omega0[3],
+                 const double domega0[3], const double a0[3], double x[PIGA_NX],
+                 double *a_comp);
+
 /* The outer-gimbal encoder count floor(alpha counts_per_rev / 2 pi), wrapped modulo 2^32 as a
  * hardware counter register would; differences of two counts are exact across the wrap. */
 int32_t piga_encoder_count(const PigaParameters *p, double alpha);

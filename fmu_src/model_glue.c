@@ -58,7 +58,8 @@ static void instance_encoder_reading(Instance *inst, int first, int draw)
         ? counts * (6.283185307179586 / p->counts_per_rev) * p->H / (p->m * p->l) : 0.0;
 }
 
-static void instance_update_outputs(Instance *inst)
+/* a_comp: the compensated specific force if already known (instance_state_from_solver). */
+static void instance_update_outputs(Instance *inst, const double *a_comp)
 {
     const double *x = inst->model.x;
     const double scale = inst->model.params.H / (inst->model.params.m * inst->model.params.l);
@@ -71,6 +72,10 @@ static void instance_update_outputs(Instance *inst)
     inst->real[VR_beta_pickoff] = pickoff;
     inst->real[VR_V_ind] = scale * x[X_ALPHA];
     inst->real[VR_a_ind] = scale * x[X_ALPHA_DOT];
+    if (a_comp) {
+        inst->real[VR_a_comp] = *a_comp;
+        return;
+    }
     /* The base motion at the output time: the end of the step just taken (so a_comp does not
      * feed inputs set for the next step through), or the inputs themselves before any step. */
     static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
@@ -88,7 +93,8 @@ static void instance_update_outputs(Instance *inst)
             a[i] = inst->real[a_vr[i]];
         }
     }
-    inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->model.params, x, omega, domega, a);
+    inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->model.params, x, omega,
+                                                            domega, a);
 }
 
 static int instance_rhs(double t, const double *x, double *xdot, void *user)
@@ -146,6 +152,20 @@ static int instance_change_needs_restart(Instance *inst, const BaseMotion *befor
     return !(sum / PIGA_NX <= 1.0);
 }
 
+/* Whether the inputs are the previous step's constant base motion, unchanged. */
+static int instance_motion_held(const BaseMotion *u, const double *r)
+{
+    static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
+    static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
+    static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
+    for (int i = 0; i < 3; i++)
+        if (r[domega_vr[i]] != 0.0 || u->domega[i] != 0.0 || u->curvature[i] != 0.0
+            || u->blend[i] != 0.0 || u->blend_slope[i] != 0.0 || r[a_vr[i]] != u->a[i]
+            || r[omega_vr[i]] != u->omega_k[i])
+            return 0;
+    return 1;
+}
+
 /* Inputs of the step [t, t_end], and whether CVODE must stop or restart for them.
  *
  * The base rate of a step is the first-order hold of the omega_* and domega_* samples. Where
@@ -175,6 +195,12 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
     const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
     const double domega_new[3] = {r[VR_domega_x0], r[VR_domega_y0], r[VR_domega_z0]};
+    if (m->motion_started && m->params.pickoff_noise <= 0.0 && instance_motion_held(u, r)) {
+        u->t_k = t;  /* the same constant inputs: the fast path of most steps */
+        u->blend_span = t_end - t;
+        m->inputs_varying = 0;
+        return;
+    }
     const double h_prev = t - u->t_k;
     double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
     piga_base_rate(u, t, omega_end, slope_end);
@@ -228,12 +254,15 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     m->inputs_varying = changed;
 }
 
-/* The model state x at the instance's time from the integrated state z. */
-static int instance_state_from_solver(Instance *inst)
+/* The model state x at the instance's time from the integrated state z, and a_comp for it
+ * (the base motion at the end of the step just taken). */
+static int instance_state_from_solver(Instance *inst, double *a_comp)
 {
-    double omega[3];
-    piga_base_rate(&inst->model.motion, inst->time, omega, NULL);
-    return piga_rates(&inst->model.params, inst->model.z, omega, inst->model.x);
+    const BaseMotion *u = &inst->model.motion;
+    double omega[3], domega[3];
+    piga_base_rate(u, inst->time, omega, domega);
+    return piga_observe(&inst->model.params, inst->model.z, omega, domega, u->a, inst->model.x,
+                        a_comp);
 }
 
 /* --- hooks of the shared FMI layer (instance.h) ----------------------------------------- */
@@ -271,7 +300,7 @@ void model_refresh(Instance *inst)
         instance_encoder_reading(inst, 1, 0);
     }
     if (inst->state == ST_INITIALIZATION_MODE || !inst->model.motion_started)
-        instance_update_outputs(inst);
+        instance_update_outputs(inst, NULL);
 }
 
 fmi2Status model_exit_initialization(Instance *inst)
@@ -303,7 +332,7 @@ fmi2Status model_exit_initialization(Instance *inst)
     inst->model.motion_started = 0;  /* the base rate at the start is the initial condition */
     noise_seed(&inst->model.noise, p->noise_seed);
     instance_encoder_reading(inst, 1, 1);
-    instance_update_outputs(inst);
+    instance_update_outputs(inst, NULL);
     return warned ? fmi2Warning : fmi2OK;
 }
 
@@ -322,12 +351,13 @@ fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
     }
     const int flag = solver_advance(inst->res.solver, t_end, m->inputs_varying, m->z, reached);
     inst->time = flag != 0 ? *reached : t_end;  /* outputs belong to the time reached */
-    if (instance_state_from_solver(inst) != 0) {
+    double a_comp;
+    if (instance_state_from_solver(inst, &a_comp) != 0) {
         log_error(inst, "fmi2DoStep: singular mass matrix at t = %.17g", inst->time);
         return fmi2Error;
     }
     instance_encoder_reading(inst, 0, 1);
-    instance_update_outputs(inst);
+    instance_update_outputs(inst, &a_comp);
     if (flag != 0) {
         log_discard(inst, "fmi2DoStep: CVODE stopped at t = %.17g before %.17g (%s)",
                     *reached, t_end, solver_flag_name(flag));
@@ -367,7 +397,7 @@ int model_restored(Instance *inst)
                       solver_flag_name(flag));
             return -1;
         }
-        instance_update_outputs(inst);
+        instance_update_outputs(inst, NULL);
     }
     return 0;
 }

@@ -60,11 +60,12 @@ SUNDIALS = ["-Wl,-Bstatic", "-lsundials_cvode", "-lsundials_sunlinsoldense",
 AX, OMEGA = 9.81, (2.0, 2.0, 2.0)
 INPUTS = {"a_x0": AX, "omega_x0": OMEGA[0], "omega_y0": OMEGA[1], "omega_z0": OMEGA[2]}
 RTOL = 1e-8
-NOMINAL = np.array([1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3])   # as STATE_NOMINAL in fmi2_api.c
+NOMINAL = np.array([1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3])   # as STATE_NOMINAL in model.c
 STEPS = (1e-2, 1e-3, 1e-4)
 SAMPLE = 1e-2                 # accuracy grid
 REF_RTOL = 1e-12
-SCIPY_LADDER = (1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12)
+# from looser than the FMU's rtol down: the loosest rung that matches the FMU's accuracy wins
+SCIPY_LADDER = (1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12)
 SCIPY_MATCH = 1.5             # scipy error may be up to this factor above the FMU's
 T0 = time.perf_counter()
 
@@ -261,6 +262,33 @@ def max_err(alpha, ref):
     return float(np.max(np.abs(np.asarray(alpha[:n]) - ref[:n])))
 
 
+# --- time-varying inputs -------------------------------------------------------------------
+SINE = "0.5,1.5"              # omega_y0 = 2 + 0.5 sin(2 pi 1.5 t), domega_y0 its derivative
+VARYING_RTOLS = (1e-6, 1e-8)
+
+
+def varying_inputs(quick):
+    """The FMU on inputs that change at every step: cost, CVODE work and accuracy at 1e-3,
+    against the same run at a 1e-5 step and rtol 1e-12 (the hold's own error is O(h^3))."""
+    T = 2.0 if quick else 10.0
+    log(f"time-varying inputs (--sine {SINE}), {T:g} s: reference at step 1e-5, rtol 1e-12")
+    sine = ["--sine", SINE]
+    ref = c_driver(1e-5, T, extra=sine + ["--rtol", "1e-12"], tag="sine_ref")["alpha"]
+    out = []
+    for rt in VARYING_RTOLS:
+        extra = sine + ["--rtol", repr(rt)]
+        r = repeat(lambda: c_driver(1e-3, T, extra=extra, tag=f"sine_{rt:g}"), 3,
+                   f"sine rtol {rt:g}")
+        c = c_driver(1e-3, T, extra=extra, so=STATS_SO)
+        out.append({"rtol": rt, "t_end": T, "per_step_us": 1e6 * r["wall_s"] / round(T / 1e-3),
+                    "steps": c["cvode_steps"], "rhs": c["cvode_rhs_evals"],
+                    "reinits": c["cvode_reinits"], "err": max_err(r["alpha"], ref)})
+        o = out[-1]
+        log(f"  rtol {rt:g}: {o['per_step_us']:.2f} us/doStep, {o['steps']} CVODE steps, "
+            f"{o['reinits']} CVodeReInit, max |dalpha| {o['err']:.2e} rad")
+    return out
+
+
 # --- callgrind -----------------------------------------------------------------------------
 LINE = re.compile(r"^\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(<|\*|>)?\s*(.*?)(?:\s+\(([\d,]+)x\))?"
                   r"(?:\s+\[(.*)\])?\s*$")
@@ -345,19 +373,16 @@ def main():
                      "err": e, "kind": kind, "rtol": r.get("rtol", RTOL)})
         return rows[-1]
 
-    # (b) the C driver and (d) bare CVODE with the stop time, on each grid.
+    # (b) the C driver and (d) bare CVODE as the FMU runs it for constant inputs (CV_NORMAL,
+    # no stop time), on each grid.
     drv, bst = {}, {}
     for h in STEPS:
-        log(f"(b) C driver and (d) bare CVODE with CVodeSetStopTime, step {h:g}, interleaved"
-            + (", and (d) bare CVODE CV_NORMAL" if h == 1e-3 else ""))
+        log(f"(b) C driver and (d) bare CVODE CV_NORMAL, step {h:g}, interleaved")
         fns = {"driver": lambda: c_driver(h, t_end, tag=f"drv_{h:g}"),
-               "bare stoptime": lambda: bare(h, t_end, "stoptime", tag=f"bst_{h:g}")}
-        if h == 1e-3:
-            fns["bare normal"] = lambda: bare(1e-3, t_end, "normal", tag="bnorm")
+               "bare normal": lambda: bare(h, t_end, "normal", tag=f"bst_{h:g}")}
         res = interleaved(fns, c_reps)
-        drv[h], bst[h] = res["driver"], res["bare stoptime"]
-        if h == 1e-3:
-            bnorm = res["bare normal"]
+        drv[h], bst[h] = res["driver"], res["bare normal"]
+    bnorm = bst[1e-3]
 
     log("FMU's own CVODE counters (instrumented rebuild PIGA_stats.so, one run per step)")
     cnt = {}
@@ -369,14 +394,15 @@ def main():
                   "same_as_bare": bool(np.array_equal(drv[h]["alpha"], bst[h]["alpha"]))}
         log(f"  step {h:g}: {cnt[h]['steps']} steps, {cnt[h]['rhs']} RHS (incl. 6 per DQ "
             f"Jacobian), {cnt[h]['reinits']} CVodeReInit; output identical to PIGA.so: "
-            f"{cnt[h]['same_as_fmu']}, FMU output identical to bare stop-time run: "
+            f"{cnt[h]['same_as_fmu']}, FMU output identical to bare CV_NORMAL run: "
             f"{cnt[h]['same_as_bare']}")
+    R["varying"] = varying_inputs(quick)
     R["fmu_counts"] = {f"{h:g}": v for h, v in cnt.items()}
 
     fmu_err_1e3 = max_err(drv[1e-3]["alpha"], alpha_ref)
     log(f"  FMU error at 1e-3: {fmu_err_1e3:.2e} rad; tuning bare CV_NORMAL to it")
     bnorm_eq = None
-    for rt in (3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12):
+    for rt in SCIPY_LADDER:
         r = bare(1e-3, t_end, "normal", rtol=rt, tag="bnorm_eq")
         e = max_err(r["alpha"], alpha_ref)
         log(f"  bare normal rtol {rt:g}: error {e:.2e}")
@@ -431,14 +457,12 @@ def main():
     for m in ("LSODA", "BDF"):
         row(f"scipy {m} rtol {sp[m]['rtol']:g}", 1e-3, sp[m], "scipy", steps=None,
             rhs=sp[m]["rhs_evals"])
-    row("bare CVODE CV_NORMAL", 1e-3, bnorm, "bnorm", steps=bnorm["steps"],
-        rhs=bnorm["rhs_evals"] + bnorm["rhs_evals_jac"])
     if bnorm_eq:
         row(f"bare CVODE CV_NORMAL rtol {bnorm_eq['rtol']:g}", 1e-3, bnorm_eq, "bnorm_eq",
             steps=bnorm_eq["steps"], rhs=bnorm_eq["rhs_evals"] + bnorm_eq["rhs_evals_jac"])
     for h in STEPS:
         b = bst[h]
-        row("bare CVODE + SetStopTime", h, b, "bst", steps=b["steps"],
+        row("bare CVODE CV_NORMAL", h, b, "bst", steps=b["steps"],
             rhs=b["rhs_evals"] + b["rhs_evals_jac"])
     R["rows"] = rows
     R["scipy_cosim"] = {"t_end": cos_T, "wall_s": cos["wall_s"], "rhs_evals": cos["rhs_evals"],
@@ -471,8 +495,8 @@ def main():
     ratios = {
         "drv_over_lsoda": d3 / sp["LSODA"]["wall_s"],
         "drv_over_bdf": d3 / sp["BDF"]["wall_s"],
-        "drv_over_bare_stoptime": {f"{h:g}": drv[h]["wall_s"] / bst[h]["wall_s"]
-                                   for h in STEPS},
+        "drv_over_bare_normal_per_step": {f"{h:g}": drv[h]["wall_s"] / bst[h]["wall_s"]
+                                          for h in STEPS},
         "drv_over_bare_normal": d3 / bnorm["wall_s"],
         "drv_over_bare_normal_equal_acc": d3 / bnorm_eq["wall_s"] if bnorm_eq else None,
         "fmpy_over_drv": {f"{h:g}": fm[h]["wall_s"] / drv[h]["wall_s"] for h in STEPS},
@@ -490,15 +514,19 @@ def main():
     print(f"  FMU-C-driver / scipy LSODA restarted per step = "
           f"{ratios['drv_over_scipy_cosim']:.4f}")
     for h in STEPS:
-        print(f"  FMU-C-driver / bare CVODE+SetStopTime, step {h:g} = "
-              f"{ratios['drv_over_bare_stoptime'][f'{h:g}']:.3f}")
-    print(f"  FMU-C-driver / bare CVODE CV_NORMAL (same rtol) = "
-          f"{ratios['drv_over_bare_normal']:.2f}")
+        print(f"  FMU-C-driver / bare CVODE CV_NORMAL (same rtol), step {h:g} = "
+              f"{ratios['drv_over_bare_normal_per_step'][f'{h:g}']:.3f}")
     if bnorm_eq:
         print(f"  FMU-C-driver / bare CVODE CV_NORMAL (equal accuracy, rtol "
               f"{bnorm_eq['rtol']:g}) = {ratios['drv_over_bare_normal_equal_acc']:.2f}")
     for h in STEPS:
         print(f"  fmpy / C driver, step {h:g} = {ratios['fmpy_over_drv'][f'{h:g}']:.2f}")
+    print()
+    print(f"Time-varying inputs (--sine {SINE}, C driver, step 1e-3):")
+    for v in R["varying"]:
+        print(f"  rtol {v['rtol']:g}: {v['per_step_us']:.2f} us/doStep, {v['steps']} CVODE "
+              f"steps and {v['reinits']} CVodeReInit in {v['t_end']:g} s, max |dalpha| "
+              f"{v['err']:.2e} rad")
 
     # Scaling with simulated time.
     print()
@@ -661,11 +689,10 @@ def main():
         "C driver >= 100x faster than scipy at equal accuracy":
             (1 / ratios["drv_over_lsoda"] >= 100 and 1 / ratios["drv_over_bdf"] >= 100,
              f"LSODA {1 / ratios['drv_over_lsoda']:.1f}x, BDF {1 / ratios['drv_over_bdf']:.1f}x"),
-        "C driver within 1.3x of bare CVODE (same stop-time pattern)":
-            (max(ratios["drv_over_bare_stoptime"].values()) <= 1.3,
-             ", ".join(f"{k}: {v:.2f}" for k, v in ratios["drv_over_bare_stoptime"].items())),
-        "C driver within 1.3x of bare CVODE (CV_NORMAL, same rtol)":
-            (ratios["drv_over_bare_normal"] <= 1.3, f"{ratios['drv_over_bare_normal']:.2f}"),
+        "C driver within 1.3x of bare CVODE (CV_NORMAL, same rtol, same output grid)":
+            (max(ratios["drv_over_bare_normal_per_step"].values()) <= 1.3,
+             ", ".join(f"{k}: {v:.2f}"
+                       for k, v in ratios["drv_over_bare_normal_per_step"].items())),
         "doStep allocates no memory":
             (m["counter"] == "ok" and m["dostep"] == 0,
              f"{m['dostep']} calls / {m['n_steps']} steps (constant inputs), "

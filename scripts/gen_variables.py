@@ -97,6 +97,12 @@ def main(xml_path, out_dir):
             f"{CAUSALITY[r['causality']]}, {VARIABILITY[r['variability']]}, "
             f"{start_literal(r['type'], r['start'])}, {r['min']}, {r['max']}}},")
     lines += ["};", ""]
+    # The Real outputs, for checks that run after every step (no scan of the whole table).
+    outputs = [r for r in rows if r["type"] == "Real" and r["causality"] == "output"]
+    lines += [f"#define MODEL_N_REAL_OUTPUTS {len(outputs)}",
+              "static const int MODEL_REAL_OUTPUTS[MODEL_N_REAL_OUTPUTS > 0 ? "
+              "MODEL_N_REAL_OUTPUTS : 1] = {"
+              + ", ".join(f"VR_{r['name']}" for r in outputs) + "};", ""]
     lines += [f"#define {prefix}_{name} MODEL_{name}"
               for name in ("GUID", "IDENTIFIER", "N_VR", "N_VARIABLES", "VARIABLES")]
     lines += ["", "#endif", ""]

@@ -2,13 +2,14 @@
  *
  * Compiled by scripts/bench.py together with fmu_src/model.c and fmu_src/servo.c (the same
  * piga_derivatives the FMU integrates) and linked against the same static SUNDIALS libraries.
- * The integrator is set up exactly as fmu_src/solver.c does it (BDF, dense direct solver,
- * difference-quotient Jacobian, atol = rtol * nominal, max 500000 steps per call), so the only
+ * The integrator is set up as fmu_src/solver.c does it (BDF, dense direct solver,
+ * difference-quotient Jacobian, the error weights of piga_error_weights), so the only
  * differences from the FMU are the ones chosen on the command line:
  *
  *   --mode normal     CVode(tout, CV_NORMAL) to every output time, no stop time: CVODE steps
  *                     at its own pace and interpolates the outputs
  *   --mode stoptime   CVodeSetStopTime(tout) before every output, as the FMU's doStep does
+ *                     while its inputs change from step to step
  *
  * Experiments for docs/performance.md (defaults = what the FMU does):
  *   --jac userdq      a user Jacobian function computing the same column-wise difference
@@ -20,6 +21,10 @@
  *                     when an input changed), constant inputs otherwise
  *   --init-step H     CVodeSetInitStep(H): skip CVODE's initial step estimation after
  *                     each (re)initialisation
+ *   --observe 0       skip the observables at each output (on by default: the gimbal rates
+ *                     from the momenta, a_comp, the servo torque and the encoder count, the
+ *                     model's output equations the FMU evaluates at every communication
+ *                     point; with 0 the run only integrates)
  * With the malloc-counting interposer preloaded (malloc_count.so) the allocation calls made
  * inside CVode() after set-up are reported as malloc_in_cvode.
  *
@@ -31,7 +36,7 @@
  *   bare_cvode [--tend 100] [--rtol 1e-8] [--out-step 1e-3] [--mode normal|stoptime]
  *              [--sample-step 1e-2] [--alpha-out FILE] [--ax 9.81] [--omega 2,2,2]
  *              [--jac cvode|userdq] [--fused 0|1] [--lsetup-freq N]
- *              [--reinit 0|1] [--init-step H]
+ *              [--reinit 0|1] [--init-step H] [--observe 0|1]
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -49,10 +54,10 @@
 
 #include "bench_common.h"
 #include "model.h"
+#include "servo.h"
 #include "variables.h"
 
-/* Same values as STATE_NOMINAL in fmu_src/model_glue.c and MAX_INTERNAL_STEPS in solver.c. */
-static const double NOMINAL[PIGA_NX] = {1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3};
+/* Per CVode call; solver.c allows 100000 per doStep, one call here may span the whole run. */
 #define MAX_INTERNAL_STEPS 500000
 
 typedef struct {
@@ -62,6 +67,7 @@ typedef struct {
     N_Vector ewt;    /* preallocated */
     N_Vector col;    /* preallocated empty vector, pointed at one Jacobian column at a time */
     long dq_rhs;     /* RHS evaluations made by the user DQ Jacobian */
+    double rtol;
 } Problem;
 
 typedef unsigned long long (*CountFn)(void);
@@ -77,6 +83,14 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
         if (!isfinite(xdot[i]))
             return 1;
     return 0;
+}
+
+/* The FMU's error weights (model_glue.c: piga_error_weights at the step's base rate). */
+static int error_weights(N_Vector y, N_Vector ewt, void *data)
+{
+    Problem *pb = data;
+    return piga_error_weights(&pb->p, N_VGetArrayPointer(y), pb->u.omega_k, pb->rtol,
+                              N_VGetArrayPointer(ewt)) == 0 ? 0 : -1;
 }
 
 /* The difference quotient of cvLsDenseDQJac (SUNDIALS 6.4 cvode_ls.c), same increments
@@ -142,7 +156,7 @@ static void usage(const char *prog)
     fprintf(stderr, "usage: %s [--tend T] [--rtol R] [--out-step H] [--mode normal|stoptime] "
             "[--sample-step S] [--alpha-out FILE] [--ax A] [--omega WX,WY,WZ] "
             "[--jac cvode|userdq] [--fused 0|1] [--lsetup-freq N] "
-            "[--reinit 0|1] [--init-step H]\n", prog);
+            "[--reinit 0|1] [--init-step H] [--observe 0|1]\n", prog);
     exit(2);
 }
 
@@ -153,6 +167,7 @@ int main(int argc, char **argv)
     int stoptime = 0, user_jac = 0, fused = 0;
     long lsetup_freq = 0;
     int reinit = 0;
+    int observe = 1;
     double init_step = 0.0;
     const char *alpha_out = NULL;
     for (int i = 1; i < argc; i++) {
@@ -173,6 +188,7 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--fused")) fused = atoi(v);
         else if (!strcmp(a, "--lsetup-freq")) lsetup_freq = atol(v);
         else if (!strcmp(a, "--reinit")) reinit = atoi(v);
+        else if (!strcmp(a, "--observe")) observe = atoi(v);
         else if (!strcmp(a, "--init-step")) init_step = atof(v);
         else if (!strcmp(a, "--mode")) {
             if (!strcmp(v, "stoptime")) stoptime = 1;
@@ -209,18 +225,16 @@ int main(int argc, char **argv)
         return 1;
     double *x = N_VGetArrayPointer(y), *at = N_VGetArrayPointer(atol);
     /* alpha, beta and rates at rest relative to the base; servo filter state = beta_start =
-     * 0; integrated as momenta, with momentum tolerances, as model_glue.c does */
+     * 0; integrated as momenta, with the FMU's error weights (model_glue.c) */
     const double rest[PIGA_NX] = {0.0};
     piga_momenta(&pb.p, rest, omega, x);
-    double scale_alpha, scale_beta;
-    piga_momentum_nominal(&pb.p, 1.0, &scale_alpha, &scale_beta);
     for (int i = 0; i < PIGA_NX; i++)
-        at[i] = rtol * NOMINAL[i];
-    at[Z_P_ALPHA] *= scale_alpha;
-    at[Z_P_BETA] *= scale_beta;
+        at[i] = rtol;  /* placeholder for CVodeSVtolerances, replaced by the weights below */
+    pb.rtol = rtol;
     const double t0_wall = now();
     if (CVodeInit(cv, rhs, 0.0, y) != CV_SUCCESS || CVodeSetUserData(cv, &pb) != CV_SUCCESS
         || CVodeSVtolerances(cv, rtol, atol) != CV_SUCCESS
+        || CVodeWFtolerances(cv, error_weights) != CV_SUCCESS
         || CVodeSetLinearSolver(cv, ls, jac) != CV_SUCCESS
         || CVodeSetMaxNumSteps(cv, MAX_INTERNAL_STEPS) != CV_SUCCESS
         || (user_jac && CVodeSetJacFn(cv, user_dq_jac) != CV_SUCCESS)
@@ -235,6 +249,7 @@ int main(int argc, char **argv)
     CountFn allocs = (CountFn)dlsym(RTLD_DEFAULT, "bench_malloc_count");
     long acc_steps = 0, acc_rhs = 0, acc_rhs_jac = 0, acc_jac = 0, acc_setups = 0;
     long acc_nni = 0, acc_nncf = 0, acc_netf = 0;
+    double observed = 0.0;  /* keeps the observables from being optimised away */
     unsigned long long malloc_in_cvode = 0;
     for (long k = 1; k <= n_out; k++) {
         /* The output times exactly as the FMU computes its stop times: the master passes
@@ -255,6 +270,16 @@ int main(int argc, char **argv)
         if (flag < 0) {
             fprintf(stderr, "CVode failed at t = %.17g: %d\n", (double)t, flag);
             return 1;
+        }
+        if (observe) {
+            /* what the FMU outputs at a communication point: the gimbal rates from the
+             * momenta, a_comp, the servo torque and the encoder count */
+            double state[PIGA_NX], a_comp;
+            const double no_domega[3] = {0.0, 0.0, 0.0};
+            if (piga_observe(&pb.p, x, pb.u.omega_k, no_domega, pb.u.a, state, &a_comp) != 0)
+                return 1;
+            observed += state[X_ALPHA_DOT] + a_comp + servo_torque(&pb.p, state, state[X_BETA])
+                      + piga_encoder_count(&pb.p, state[X_ALPHA]);
         }
         if (k % every == 0)
             samples[n_samples++] = x[X_ALPHA];
@@ -315,12 +340,13 @@ int main(int argc, char **argv)
            "\"lin_setups\": %ld, \"newton_iters\": %ld, \"newton_fails\": %ld, "
            "\"err_test_fails\": %ld, \"h_last\": %g, \"alpha_end\": %.17g, "
            "\"vmhwm_kb\": %ld, \"jac\": \"%s\", \"fused\": %d, \"lsetup_freq\": %ld, "
-           "\"malloc_in_cvode\": %lld, \"reinit\": %d, \"init_step\": %g}\n",
+           "\"malloc_in_cvode\": %lld, \"reinit\": %d, \"init_step\": %g, \"observe\": %d, "
+           "\"observed_sum\": %g}\n",
            stoptime ? "stoptime" : "normal", t_end, rtol, out_step, n_out, wall, nst,
            nfe, user_jac ? pb.dq_rhs : nfels, nje, nsetups, nni, nncf, netf, (double)hlast,
            x[X_ALPHA], vmhwm, user_jac ? "userdq" : "cvode", fused,
            lsetup_freq > 0 ? lsetup_freq : 20, allocs ? (long long)malloc_in_cvode : -1LL,
-           reinit, init_step);
+           reinit, init_step, observe, observed);
 
     CVodeFree(&cv);
     SUNLinSolFree(ls);

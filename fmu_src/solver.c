@@ -27,13 +27,22 @@ struct Solver {
     void *user;
     long reinits;
     int stop_time_set;          /* a stop time may still be set in CVODE */
+    int warming_up;             /* the right-hand side is y' = 0 (warm_up) */
     SolverStats before_reinit;  /* CVODE's counters restart at every CVodeReInit */
 };
 
+static int call_rhs(Solver *s, double t, const double *y, double *ydot)
+{
+    if (s->warming_up) {
+        memset(ydot, 0, (size_t)s->n * sizeof ydot[0]);
+        return 0;
+    }
+    return s->rhs(t, y, ydot, s->user);
+}
+
 static int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
 {
-    Solver *s = data;
-    return s->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), s->user);
+    return call_rhs(data, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
 }
 
 /* Difference-quotient dense Jacobian, the same algorithm as CVODE's built-in one (column j
@@ -58,7 +67,7 @@ static int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, v
         const double saved = yd[j];
         const double inc = fmax(sqrt(DBL_EPSILON) * fabs(saved), min_inc / ew[j]);
         yd[j] = saved + inc;
-        flag = s->rhs(t, yd, N_VGetArrayPointer(tmp1), s->user);
+        flag = call_rhs(s, t, yd, N_VGetArrayPointer(tmp1));
         yd[j] = saved;
         if (flag == 0) {
             N_VSetArrayPointer(SUNDenseMatrix_Column(J, j), s->column);
@@ -82,6 +91,19 @@ static void cvode_error(int code, const char *module, const char *function, char
     (void)module;
     if (s->message)
         s->message(s->user, code == CV_WARNING, function, msg);
+}
+
+/* CVODE's first step after CVodeInit allocates (cvLsInitialize clones the Jacobian matrix
+ * for its saved copy); later re-initialisations reuse that. One step of y' = 0 here does it
+ * at instantiation, so that no fmi2DoStep allocates. */
+static int warm_up(Solver *s)
+{
+    s->warming_up = 1;
+    sunrealtype t = 0.0;
+    const int flag = CVode(s->cvode, 1.0, s->y, &t, CV_ONE_STEP);
+    s->warming_up = 0;
+    N_VConst(0.0, s->y);
+    return flag < 0 || CVodeReInit(s->cvode, 0.0, s->y) != CV_SUCCESS ? -1 : 0;
 }
 
 Solver *solver_create(int n, SolverRhs rhs, SolverMessage message, void *user)
@@ -116,7 +138,8 @@ Solver *solver_create(int n, SolverRhs rhs, SolverMessage message, void *user)
         || CVodeSVtolerances(s->cvode, 1e-8, s->abstol) != CV_SUCCESS
         || CVodeSetLinearSolver(s->cvode, s->linsol, s->jac) != CV_SUCCESS
         || CVodeSetJacFn(s->cvode, cvode_jacobian) != CV_SUCCESS
-        || CVodeSetMaxNumSteps(s->cvode, MAX_INTERNAL_STEPS) != CV_SUCCESS) {
+        || CVodeSetMaxNumSteps(s->cvode, MAX_INTERNAL_STEPS) != CV_SUCCESS
+        || warm_up(s) != 0) {
         solver_free(s);
         return NULL;
     }
@@ -144,14 +167,6 @@ void solver_free(Solver *s)
     if (s->ctx)
         SUNContext_Free(&s->ctx);
     free(s);
-}
-
-int solver_set_tolerances(Solver *s, double rtol, const double *nominal)
-{
-    double *atol = N_VGetArrayPointer(s->abstol);
-    for (int i = 0; i < s->n; i++)
-        atol[i] = rtol * nominal[i];
-    return CVodeSVtolerances(s->cvode, rtol, s->abstol);
 }
 
 int solver_set_weights(Solver *s, SolverWeights weights)

@@ -17,12 +17,9 @@ typedef void (*SolverMessage)(void *user, int is_warning, const char *function,
 
 typedef struct Solver Solver;
 
-/* Returns NULL on allocation failure. nominal[i] scales the absolute tolerance of state i. */
+/* Returns NULL on allocation failure. */
 Solver *solver_create(int n, SolverRhs rhs, SolverMessage message, void *user);
 void solver_free(Solver *s);
-
-/* Tolerances: rtol relative, rtol * nominal[i] absolute. Returns 0 or a CVODE flag. */
-int solver_set_tolerances(Solver *s, double rtol, const double *nominal);
 
 /* Error weights from a function instead of tolerances (CVODE's rtol is then unused). Returns
  * 0 or a CVODE flag. */

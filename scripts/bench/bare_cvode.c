@@ -210,7 +210,7 @@ int main(int argc, char **argv)
     for (int i = 0; i < 3; i++)
         pb.u.omega_k[i] = omega[i];
 
-    /* Set-up identical to solver_create + solver_set_tolerances + solver_reinit. */
+    /* Set-up as solver_create + solver_set_weights + solver_reinit. */
     SUNContext ctx;
     if (SUNContext_Create(NULL, &ctx) != 0)
         return 1;

@@ -585,7 +585,7 @@ def main():
     print(f"interposer self-test: {m['counter']}; fmi2Instantiate {m['instantiate']} calls, "
           f"initialization {m['init']}, SetReal/GetReal {m['setget']}, fmi2DoStep "
           f"{m['dostep']} over {m['n_steps']} steps ({m['dostep'] / m['n_steps']:.3f}/step)")
-    print(f"  time-varying input (--sine, re-init every step): {m['dostep_sine']} over "
+    print(f"  time-varying input (--sine): {m['dostep_sine']} over "
           f"{m['n_steps_sine']} steps, {m['sine_per_step_us']:.1f} us/doStep, "
           f"{m['sine_reinits']} CVodeReInit, {m['sine_steps'] / m['n_steps_sine']:.2f} CVODE steps "
           f"and {m['sine_rhs'] / m['n_steps_sine']:.1f} RHS evals per doStep")
@@ -634,8 +634,9 @@ def main():
         prof = {
             "t_end": T_prof, "n_steps": n_prof, "total_ir": cg["total"],
             "fmi_ir_per_step": fmi_ir / n_prof,
-            "bare_st_ir_per_step": cgs["incl"].get("CVode", 0) / n_prof,
-            "bare_nm_ir_per_step": cgn["incl"].get("CVode", 0) / n_prof,
+            # bare runs: the whole output loop (CVode and the observables), as main
+            "bare_st_ir_per_step": cgs["incl"].get("main", 0) / n_prof,
+            "bare_nm_ir_per_step": cgn["incl"].get("main", 0) / n_prof,
             "top_self": [(k, v, 100.0 * v / fmi_ir) for k, v in top_self],
             "share": {k: 100.0 * inc.get(k, 0) / fmi_ir for k in
                       ("solver_advance", "CVode", "cvStep", "cvNls", "cvLsSetup",
@@ -660,10 +661,10 @@ def main():
             "t_end": T_sine, "ir_per_step": fmi_v / n_v,
             "share": {k: 100.0 * incv.get(k, 0) / fmi_v for k in
                       ("CVodeReInit", "cvHin", "cvStep", "cvLsSetup", "cvLsDenseDQJac",
-                       "cvode_rhs", "piga_rate_jump", "malloc", "free")},
+                       "cvode_rhs", "malloc", "free")},
             "calls": {k: cgv["calls"].get(k, 0) for k in
                       ("fmi2DoStep", "CVodeReInit", "cvHin", "cvStep", "cvode_rhs",
-                       "cvLsDenseDQJac", "piga_rate_jump")}}
+                       "cvLsDenseDQJac")}}
         R["profile"] = prof
         print(f"callgrind, {n_prof} doSteps: Ir per doStep (fmi2DoStep+SetReal+GetReal) "
               f"{prof['fmi_ir_per_step']:.0f}; bare CVode with stop time "

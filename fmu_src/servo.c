@@ -29,17 +29,21 @@ void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX], d
 }
 
 /* Characteristic polynomial of the loop linearised about beta = 0 (docs/servo.md):
- * K_num G_num + K_den G_den with G = H/(s (J_a I_Y2 s^2 + J_a c s + H^2)),
+ * K_num G_num + K_den G_den with G = (H - M12 s)/(s ((J_a I_Y2 - M12^2) s^2 + J_a c s + H^2)),
+ * M12 = -J_X2Y2 the inertial coupling of the two axes (its right-half-plane zero at H/M12
+ * bounds the derivative gain), and
  * K = (kp s (tau s + 1) + ki (tau s + 1) + kd s^2)/(s (tau s + 1)); highest power first. */
 static void characteristic_polynomial(const PigaParameters *p, double c[6])
 {
-    const double J_a = p->J_X1 + p->I_X2, A = J_a * p->I_Y2, B = J_a * p->c_Y2;
+    const double J_a = p->J_X1 + p->I_X2, M12 = -p->J_X2Y2;
+    const double A = J_a * p->I_Y2 - M12 * M12, B = J_a * p->c_Y2;
     const double C = p->H * p->H, tau = p->servo_tau;
+    const double k2 = p->servo_kp * tau + p->servo_kd, k1 = p->servo_kp + p->servo_ki * tau;
     c[0] = tau * A;
     c[1] = tau * B + A;
-    c[2] = tau * C + B;
-    c[3] = C + p->H * (p->servo_kp * tau + p->servo_kd);
-    c[4] = p->H * (p->servo_kp + p->servo_ki * tau);
+    c[2] = tau * C + B - M12 * k2;
+    c[3] = C + p->H * k2 - M12 * k1;
+    c[4] = p->H * k1 - M12 * p->servo_ki;
     c[5] = p->H * p->servo_ki;
 }
 

@@ -4,10 +4,14 @@ gimbals linearised about beta = 0 with the compensator of fmu_src/servo.c, its c
 and phase margins and closed-loop poles, computed for the parameters in modelDescription.xml
 (or overrides given as name=value arguments).
 
-Linearised plant (no base motion, beta small, outer inertia J_a = J_X1 + I_X2):
-    J_a s^2 alpha + H s beta          = -M_D         (outer axis X1)
-    (I_Y2 s^2 + c s) beta - H s alpha = 0            (inner axis Y2)
-so  G(s) = beta / (-M_D) = H / (s (J_a I_Y2 s^2 + J_a c s + H^2)),
+Linearised plant (no base motion, beta small, outer inertia J_a = J_X1 + I_X2, inertial
+coupling M12 = e_x1.I2.e_y2 = -J_X2Y2 of the mass matrix at beta = 0):
+    J_a s^2 alpha + (M12 s^2 + H s) beta          = -M_D     (outer axis X1)
+    (I_Y2 s^2 + c s) beta + (M12 s^2 - H s) alpha = 0        (inner axis Y2)
+so  G(s) = beta / (-M_D) = (H - M12 s) / (s ((J_a I_Y2 - M12^2) s^2 + J_a c s + H^2)).
+M12 puts a zero at H / M12: 4000 rad/s, in the right half-plane, for the paper's J_X2Y2. It
+limits the derivative gain: without it, designs with kd ten times the default look stable,
+yet diverge in the FMU (docs/sweeps.md).
 and the compensator M_D = K(s) beta with K(s) = kp + ki/s + kd s/(tau s + 1).
 Loop transfer L = K G; closed loop stable iff all roots of num(K) num(G) + den(K) den(G) have
 negative real parts.
@@ -33,10 +37,10 @@ def default_parameters():
 
 def loop_polynomials(p):
     """Numerator and denominator coefficients (highest power first) of G and K."""
-    J_a = p["J_X1"] + p["I_X2"]
+    J_a, M12 = p["J_X1"] + p["I_X2"], -p["J_X2Y2"]
     H, I, c = p["H"], p["I_Y2"], p["c_Y2"]
-    G_num = np.array([H])
-    G_den = np.array([J_a * I, J_a * c, H ** 2, 0.0])
+    G_num = np.array([-M12, H])
+    G_den = np.array([J_a * I - M12 ** 2, J_a * c, H ** 2, 0.0])
     kp, ki, kd, tau = p["servo_kp"], p["servo_ki"], p["servo_kd"], p["servo_tau"]
     # K = (kp s (tau s + 1) + ki (tau s + 1) + kd s^2) / (s (tau s + 1))
     K_num = np.array([kp * tau + kd, kp + ki * tau, ki])

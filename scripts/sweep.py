@@ -435,23 +435,19 @@ def scenario_metrics(p, times, U, v, cfg):
 
 
 def linear_stability(p):
-    """Largest real part of the closed-loop poles of the linearised servo loop: with the plant
-    of scripts/servo_design.py (the one the FMU's Routh-Hurwitz warning uses), and with the
-    plant extended by the inertial coupling M12 = -J_X2Y2 (at beta = 0) of alpha_ddot into the
-    inner axis and beta_ddot into the outer one, which servo_design.py neglects:
-        G(s) = (H - M12 s) / (s ((J_a I_Y2 - M12^2) s^2 + J_a c s + H^2)),
-    a right-half-plane zero at H/M12 (4000 rad/s for the paper's J_X2Y2)."""
+    """Largest real part of the closed-loop poles of the linearised servo loop
+    (scripts/servo_design.py, the model of the FMU's Routh-Hurwitz warning): without and with
+    the inertial coupling M12 = -J_X2Y2 of the two axes, whose right-half-plane zero at H/M12
+    (4000 rad/s for the paper's J_X2Y2) the design once neglected."""
     import servo_design
     if not p.get("servo_on", True):
         return float("nan"), float("nan")
-    G_num, G_den, K_num, K_den = servo_design.loop_polynomials(p)
-    char = np.polyadd(np.polymul(K_num, G_num), np.polymul(K_den, G_den))
-    plain = float(np.max(np.roots(char).real))
-    J_a, M12 = p["J_X1"] + p["I_X2"], -p["J_X2Y2"]
-    G_num = np.array([-M12, p["H"]])
-    G_den = np.array([J_a * p["I_Y2"] - M12 ** 2, J_a * p["c_Y2"], p["H"] ** 2, 0.0])
-    char = np.polyadd(np.polymul(K_num, G_num), np.polymul(K_den, G_den))
-    return plain, float(np.max(np.roots(char).real))
+
+    def max_pole(q):
+        G_num, G_den, K_num, K_den = servo_design.loop_polynomials(q)
+        char = np.polyadd(np.polymul(K_num, G_num), np.polymul(K_den, G_den))
+        return float(np.max(np.roots(char).real))
+    return max_pole({**p, "J_X2Y2": 0.0}), max_pole(p)
 
 
 def task_simulate(spec, fmu, log, params, run):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import servo_design
+from piga_fmu import simulate
 
 
 def fmu_warns_unstable(fmu, log, params):
@@ -61,3 +62,21 @@ def test_a_lost_gimbal_is_reported_at_once(fmu, log):
     assert "the servo lost the inner gimbal" in log.text()
     assert t < 5.0
     s.freeInstance()
+
+
+@pytest.mark.parametrize("kd_factor, stable", [(7.0, True), (8.0, False)])
+def test_the_inertial_coupling_bounds_the_derivative_gain(fmu, log, kd_factor, stable):
+    """The product of inertia J_X2Y2 couples the axes (M12 = -J_X2Y2) and puts a right-half-
+    plane zero at H/M12 = 4000 rad/s into the plant: the loop goes unstable between 7 and 8
+    times the default kd (a linear model without M12 calls both stable). The FMU's warning
+    says so, and in the FMU the null is lost at kd x8: beta settles into a limit cycle of
+    1.5e-2 rad, fifteen times the instrument's 1e-3 rad, where kd x7 holds it to 3e-7."""
+    p = servo_design.default_parameters()
+    params = dict(servo_kd=p["servo_kd"] * kd_factor)
+    assert servo_design.analyse({**p, **params})["stable"] == stable
+    assert servo_design.analyse({**p, **params, "J_X2Y2": 0.0})["stable"]
+    assert fmu_warns_unstable(fmu, log, params) == (not stable)
+    r = simulate(fmu, 2.0, 1e-3, params=dict(params, beta_start=1e-6), rtol=1e-9,
+                 inputs=dict(a_x0=9.81, omega_y0=1.0), outputs=("beta",))
+    beta = np.max(np.abs(r["beta"][r.time >= 1.0]))
+    assert (beta < 1e-5) if stable else (beta > 1e-3), beta

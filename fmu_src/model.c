@@ -165,18 +165,25 @@ void piga_momenta(const PigaParameters *p, const double x[PIGA_NX], const double
     z[Z_P_BETA] = momentum_beta(&b);
 }
 
-int piga_rates(const PigaParameters *p, const double z[PIGA_NX], const double omega0[3],
-               double x[PIGA_NX])
+/* The model state x of z, with b the bodies at rest. Returns 0, or -1 (singular). */
+static int state_from_momenta(const PigaParameters *p, const double z[PIGA_NX],
+                              const double omega0[3], Bodies *b, double x[PIGA_NX])
 {
-    Bodies b;
     double rates[2];
-    bodies_at_rest(p, z[X_ALPHA], z[X_BETA], omega0, &b);
-    if (rates_from_momenta(&b, z, rates) != 0)
+    bodies_at_rest(p, z[X_ALPHA], z[X_BETA], omega0, b);
+    if (rates_from_momenta(b, z, rates) != 0)
         return -1;
     memcpy(x, z, PIGA_NX * sizeof x[0]);
     x[X_ALPHA_DOT] = rates[0];
     x[X_BETA_DOT] = rates[1];
     return 0;
+}
+
+int piga_rates(const PigaParameters *p, const double z[PIGA_NX], const double omega0[3],
+               double x[PIGA_NX])
+{
+    Bodies b;
+    return state_from_momenta(p, z, omega0, &b, x);
 }
 
 /* d/dt (e . L) = e . dL/dt + (w x e) . L for an axis e turning with w: the axis torque plus
@@ -406,14 +413,9 @@ int piga_observe(const PigaParameters *p, const double z[PIGA_NX], const double 
                  double *a_comp)
 {
     Bodies b;
-    double rates[2];
-    bodies_at_rest(p, z[X_ALPHA], z[X_BETA], omega0, &b);
-    if (rates_from_momenta(&b, z, rates) != 0)
+    if (state_from_momenta(p, z, omega0, &b, x) != 0)
         return -1;
-    memcpy(x, z, PIGA_NX * sizeof x[0]);
-    x[X_ALPHA_DOT] = rates[0];
-    x[X_BETA_DOT] = rates[1];
-    *a_comp = compensated_specific_force(p, b.ca, b.sa, b.cb, b.sb, rates[0], omega0, domega0,
-                                         a0);
+    *a_comp = compensated_specific_force(p, b.ca, b.sa, b.cb, b.sb, x[X_ALPHA_DOT], omega0,
+                                         domega0, a0);
     return 0;
 }

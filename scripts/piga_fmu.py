@@ -96,11 +96,13 @@ class Result:
 
 
 def simulate(fmu, t_end, step=1e-3, params=None, inputs=None, rtol=1e-8,
-             outputs=OUTPUTS, instance=None):
+             outputs=OUTPUTS, instance=None, on_point=None):
     """Run one simulation from t = 0 to t_end with a fixed communication step.
 
     inputs: a dict of constant input values, or a function t -> dict evaluated at every
     communication point (for a time-varying base motion it must also give domega_*).
+    on_point(k, t, u, row): called at every communication point with the inputs u just set
+    and the outputs row just read, before the step; it may raise to stop the run.
     Returns a Result with the outputs at every communication point including t = 0.
     """
     params = params or {}
@@ -123,6 +125,8 @@ def simulate(fmu, t_end, step=1e-3, params=None, inputs=None, rtol=1e-8,
                     in_vrs = [fmu.vr[name] for name in in_names]
                 slave.setReal(in_vrs, [float(u[name]) for name in in_names])
             values[k] = slave.getReal(vrs)
+            if on_point is not None:
+                on_point(k, times[k], u, values[k])
             if k < n:
                 slave.doStep(currentCommunicationPoint=times[k], communicationStepSize=step)
         slave.terminate()

@@ -49,7 +49,7 @@ if SCRIPTS not in sys.path:
 
 import error_model as em  # noqa: E402
 import identify as idf  # noqa: E402
-from piga_fmu import DEFAULT_FMU, INPUTS, PigaFmu, REPO, STATUS  # noqa: E402
+from piga_fmu import DEFAULT_FMU, INPUTS, PigaFmu, REPO, STATUS, simulate  # noqa: E402
 
 STUDIES = os.path.join(SCRIPTS, "studies")
 DEFAULT_OUT = os.path.join(REPO, "build", "studies")
@@ -326,52 +326,28 @@ def simulate_checked(fmu, log, t_end, step, params, inputs, rtol, outputs,
     exceeds abort_beta (an unstable servo otherwise whirls the gimbals until CVODE gives up,
     after minutes of wall time) or the wall-clock budget is spent. Returns (times, U, values)
     with U the nine inputs at every communication point."""
-    slave = fmu.instantiate(name="sweep", logger=log)
+    names = list(dict.fromkeys(list(outputs) + ["beta"]))
+    i_beta = names.index("beta")
+    U = np.zeros((int(round(t_end / step)) + 1, len(INPUTS)))
     wall0 = time.perf_counter()
+
+    def guard(k, t, u, row):
+        for name, value in (u or {}).items():
+            U[k, INPUTS.index(name)] = value
+        if abort_beta is not None and abs(row[i_beta]) > abort_beta:
+            raise RunAborted("diverged", f"|beta| = {abs(row[i_beta]):.3g} rad > "
+                             f"abort_beta {abort_beta:g} rad at t = {t:.3f} s")
+        if max_wall_s is not None and time.perf_counter() - wall0 > max_wall_s:
+            raise RunAborted("timeout", f"wall-clock budget {max_wall_s:g} s spent at "
+                             f"t = {t:.3f} s of {t_end:g} s")
+
+    slave = fmu.instantiate(name="sweep", logger=log)
     try:
-        slave.setupExperiment(tolerance=rtol, startTime=0.0)
-        set_parameters(fmu, slave, params)
-        slave.enterInitializationMode()
-        slave.exitInitializationMode()
-        n = int(round(t_end / step))
-        names = list(dict.fromkeys(list(outputs) + ["beta"]))
-        vrs = [fmu.vr[o] for o in names]
-        i_beta = names.index("beta")
-        values = np.empty((n + 1, len(names)))
-        U = np.zeros((n + 1, len(INPUTS)))
-        times = np.arange(n + 1) * step
-        in_names = None
-        for k in range(n + 1):
-            u = inputs(times[k]) if callable(inputs) else (inputs or {})
-            if u:
-                if in_names is None:
-                    in_names = list(u)
-                    in_vrs = [fmu.vr[name] for name in in_names]
-                    in_cols = [INPUTS.index(name) for name in in_names]
-                row = [float(u[name]) for name in in_names]
-                slave.setReal(in_vrs, row)
-                U[k, in_cols] = row
-            values[k] = slave.getReal(vrs)
-            if abort_beta is not None and abs(values[k, i_beta]) > abort_beta:
-                raise RunAborted("diverged", f"|beta| = {abs(values[k, i_beta]):.3g} rad > "
-                                 f"abort_beta {abort_beta:g} rad at t = {times[k]:.3f} s")
-            if max_wall_s is not None and time.perf_counter() - wall0 > max_wall_s:
-                raise RunAborted("timeout", f"wall-clock budget {max_wall_s:g} s spent at "
-                                 f"t = {times[k]:.3f} s of {t_end:g} s")
-            if k < n:
-                slave.doStep(currentCommunicationPoint=times[k], communicationStepSize=step)
-        slave.terminate()
+        r = simulate(fmu, t_end, step, params=params, inputs=inputs, rtol=rtol, outputs=names,
+                     instance=slave, on_point=guard)
     finally:
         slave.freeInstance()
-    return times, U, {o: values[:, i] for i, o in enumerate(names)}
-
-
-def set_parameters(fmu, slave, values):
-    """PigaFmu.set_values, plus Integer parameters (noise_seed, counts_per_rev)."""
-    ints = {k: v for k, v in values.items() if fmu.variables[k].type == "Integer"}
-    if ints:
-        slave.setInteger([fmu.vr[k] for k in ints], [int(v) for v in ints.values()])
-    fmu.set_values(slave, {k: v for k, v in values.items() if k not in ints})
+    return r.time, U, r.outputs
 
 
 def failure_message(exc, log):

@@ -313,27 +313,10 @@ int main(int argc, char **argv)
     CVodeGetLastStep(cv, &hlast);
     nst += acc_steps; nfe += acc_rhs; nfels += acc_rhs_jac; nje += acc_jac;
     nsetups += acc_setups; nni += acc_nni; nncf += acc_nncf; netf += acc_netf;
-    long vmhwm = -1;  /* peak RSS since exec; ru_maxrss would include a forking parent's */
-    {
-        FILE *f = fopen("/proc/self/status", "r");
-        char line[256];
-        while (f && fgets(line, sizeof line, f))
-            if (!strncmp(line, "VmHWM:", 6))
-                vmhwm = strtol(line + 6, NULL, 10);
-        if (f)
-            fclose(f);
-    }
-
-    if (alpha_out) {
-        FILE *f = fopen(alpha_out, "w");
-        if (!f) {
-            perror(alpha_out);
-            return 1;
-        }
-        for (long i = 0; i < n_samples; i++)
-            fprintf(f, "%.17g\n", samples[i]);
-        fclose(f);
-    }
+    /* peak RSS since exec; ru_maxrss would include a forking parent's */
+    const long vmhwm = proc_status_kb("VmHWM:");
+    if (alpha_out && write_samples(alpha_out, samples, n_samples) != 0)
+        return 1;
     printf("{\"program\": \"bare_cvode\", \"mode\": \"%s\", \"t_end\": %.17g, \"rtol\": %g, "
            "\"out_step\": %g, \"n_out\": %ld, \"wall_s\": %.9f, \"steps\": %ld, "
            "\"rhs_evals\": %ld, \"rhs_evals_jac\": %ld, \"jac_evals\": %ld, "

@@ -242,16 +242,8 @@ int main(int argc, char **argv)
     F.free_instance(c);
 
     const long vmhwm = proc_status_kb("VmHWM:");
-    if (alpha_out) {
-        FILE *f = fopen(alpha_out, "w");
-        if (!f) {
-            perror(alpha_out);
-            return 1;
-        }
-        for (long i = 0; i < n_samples; i++)
-            fprintf(f, "%.17g\n", samples[i]);
-        fclose(f);
-    }
+    if (alpha_out && write_samples(alpha_out, samples, n_samples) != 0)
+        return 1;
     printf("{\"program\": \"bench_driver\", \"t_end\": %.17g, \"step\": %g, \"rtol\": %g, "
            "\"n_steps\": %ld, \"sine_amp\": %g, \"wall_s\": %.9f, \"per_step_us\": %.6f, "
            "\"instantiate_s\": %.9f, \"alpha_end\": %.17g, \"vmhwm_kb\": %ld, "

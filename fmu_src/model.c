@@ -132,11 +132,12 @@ void piga_base_rate(const BaseMotion *u, double t, double omega0[3], double dome
         dh10 = (3.0 * r - 4.0) * r + 1.0;
     }
     for (int i = 0; i < 3; i++) {
-        omega0[i] = u->omega_k[i] + (u->domega[i] + 0.5 * u->curvature[i] * s) * s
+        omega0[i] = u->omega_k[i]
+                  + (u->domega[i] + (0.5 * u->curvature[i] + u->jerk[i] * s / 6.0) * s) * s
                   + u->blend[i] * h00 + u->blend_slope[i] * h10;
         if (domega0)
-            domega0[i] = u->domega[i] + u->curvature[i] * s + u->blend[i] * dh00
-                       + u->blend_slope[i] * dh10;
+            domega0[i] = u->domega[i] + (u->curvature[i] + 0.5 * u->jerk[i] * s) * s
+                       + u->blend[i] * dh00 + u->blend_slope[i] * dh10;
     }
 }
 

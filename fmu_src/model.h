@@ -27,10 +27,10 @@ typedef struct {
 /* Inputs over one communication step starting at t_k, in base-frame components: specific
  * force held constant, the pickoff noise sample held over the step, and the angular rate
  *
- *   omega(t) = omega_k + domega s + curvature s^2 / 2 + c(s),   s = t - t_k,
+ *   omega(t) = omega_k + domega s + curvature s^2 / 2 + jerk s^3 / 6 + c(s),   s = t - t_k,
  *
- * the first-order hold of the sampled rate and its derivative, with a curvature where the
- * samples show a smooth signal, and a correction c that starts with the value and slope
+ * the first-order hold of the sampled rate and its derivative, with a curvature and a jerk
+ * where the samples show a smooth signal, and a correction c that starts with the value and slope
  * mismatch of the previous step's hold (blend, blend_slope) and fades out over blend_span
  * (a cubic Hermite, zero from blend_span on). Set up in model_glue.c, so that a smooth
  * sampled rate gives a continuously differentiable hold. */
@@ -39,6 +39,9 @@ typedef struct {
     double omega_k[3];
     double domega[3];
     double curvature[3];
+    double jerk[3];
+    double slope_rate[3];  /* the last backward difference of domega, for the next jerk */
+    double previous_span;  /* the length of the step before this one */
     double blend[3];
     double blend_slope[3];
     double blend_span;

@@ -160,6 +160,7 @@ static int instance_motion_held(const BaseMotion *u, const double *r)
     static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
     for (int i = 0; i < 3; i++)
         if (r[domega_vr[i]] != 0.0 || u->domega[i] != 0.0 || u->curvature[i] != 0.0
+            || u->jerk[i] != 0.0 || u->slope_rate[i] != 0.0
             || u->blend[i] != 0.0 || u->blend_slope[i] != 0.0 || r[a_vr[i]] != u->a[i]
             || r[omega_vr[i]] != u->omega_k[i])
             return 0;
@@ -203,6 +204,7 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     }
     const double h_prev = t - u->t_k;
     double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
+    double slope_rate[3], jerk[3];
     piga_base_rate(u, t, omega_end, slope_end);
     int changed = 0, smooth = 1;
     for (int i = 0; i < 3; i++) {
@@ -218,21 +220,31 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
         smooth &= fabs(mismatch[i]) <= (fabs(slope_mismatch[i]) + fabs(slope_change)) * h_prev;
         const double trapezoid = omega_new[i] - u->omega_k[i]
                                - 0.5 * h_prev * (u->domega[i] + domega_new[i]);
-        curvature[i] = m->motion_started && h_prev > 0.0
-                           && fabs(trapezoid) <= 0.25 * fabs(slope_change) * h_prev
-                       ? slope_change / h_prev : 0.0;
+        slope_rate[i] = m->motion_started && h_prev > 0.0
+                            && fabs(trapezoid) <= 0.25 * fabs(slope_change) * h_prev
+                        ? slope_change / h_prev : 0.0;
+        /* the jerk from two successive slope rates of equal steps */
+        jerk[i] = slope_rate[i] != 0.0 && u->slope_rate[i] != 0.0
+                      && fabs(h_prev - u->previous_span) <= 1e-9 * h_prev
+                  ? (slope_rate[i] - u->slope_rate[i]) / h_prev : 0.0;
+        /* a backward difference is the curvature half a step back */
+        curvature[i] = slope_rate[i] + 0.5 * jerk[i] * h_prev;
         changed |= mismatch[i] != 0.0 || slope_mismatch[i] != 0.0
-                 || curvature[i] != u->curvature[i] || a_new[i] != u->a[i];
+                 || curvature[i] != u->curvature[i] || jerk[i] != u->jerk[i]
+                 || a_new[i] != u->a[i];
     }
     for (int i = 0; i < 3; i++) {
         u->a[i] = a_new[i];
         u->omega_k[i] = omega_new[i];
         u->domega[i] = domega_new[i];
         u->curvature[i] = curvature[i];
+        u->jerk[i] = jerk[i];
+        u->slope_rate[i] = slope_rate[i];
         u->blend[i] = smooth ? mismatch[i] : 0.0;
         u->blend_slope[i] = smooth ? slope_mismatch[i] : 0.0;
     }
     u->blend_span = t_end - t;
+    u->previous_span = h_prev;
     if (m->params.pickoff_noise > 0.0) {  /* a new sample held over this step */
         u->pickoff_noise = m->params.pickoff_noise * noise_normal(&m->noise);
         changed = 1;

@@ -31,20 +31,20 @@ def max_alpha_error(result, reference):
     return np.max(np.abs(result["alpha"] - reference["alpha"][k]))
 
 
-def test_sampled_smooth_rate_converges_to_third_order(fmu):
-    """omega and domega sampled at the communication points: the hold adds the curvature the
-    samples show and blends the seams out, so the largest alpha error over the run falls
-    about eightfold per halving of h (measured 7.0, 7.7, 7.9 from 8 ms to 1 ms; the
-    first-order hold with rate-jump impulses it replaced was second order, 4.0, with
-    2.2e-6 rad at 1 ms against 8.5e-8 now)."""
+def test_sampled_smooth_rate_converges_to_fourth_order(fmu):
+    """omega and domega sampled at the communication points: the hold adds the curvature and
+    the jerk the samples show and blends the seams out, so the largest alpha error over the
+    run falls about sixteenfold per halving of h once h resolves the signal (measured 6.2,
+    11.4, 14.2, 15.5 from 8 ms to 0.5 ms). The first-order hold with rate-jump impulses it
+    replaced was second order, 4.0, with 2.2e-6 rad at 1 ms against 2.6e-8 now."""
     exact = alpha_over_1s(fmu, sine_rate, 6.25e-5)
     err = {h: max_alpha_error(alpha_over_1s(fmu, sine_rate, h), exact)
            for h in (4e-3, 2e-3, 1e-3)}
-    assert err[4e-3] / err[2e-3] > 6.5 and err[2e-3] / err[1e-3] > 6.5, err
-    assert err[1e-3] < 2e-7, err
+    assert err[4e-3] / err[2e-3] > 9 and err[2e-3] / err[1e-3] > 12, err
+    assert err[1e-3] < 5e-8, err
     # the zero-order hold (no domega) is first order only, far worse at 1 ms
     zoh = max_alpha_error(alpha_over_1s(fmu, held_rate, 1e-3), exact)
-    assert zoh > 1000 * err[1e-3]
+    assert zoh > 10000 * err[1e-3]
 
 
 def test_smooth_inputs_do_not_restart_the_solver(fmu, log):

@@ -192,16 +192,17 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     const double *r = inst->real;
     ModelData *m = &inst->model;
     BaseMotion *u = &m->motion;
-    const BaseMotion before = *u;
-    const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
-    const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
-    const double domega_new[3] = {r[VR_domega_x0], r[VR_domega_y0], r[VR_domega_z0]};
     if (m->motion_started && m->params.pickoff_noise <= 0.0 && instance_motion_held(u, r)) {
-        u->t_k = t;  /* the same constant inputs: the fast path of most steps */
+        u->previous_span = t - u->t_k;  /* the same constant inputs: the fast path */
+        u->t_k = t;
         u->blend_span = t_end - t;
         m->inputs_varying = 0;
         return;
     }
+    const BaseMotion before = *u;
+    const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
+    const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
+    const double domega_new[3] = {r[VR_domega_x0], r[VR_domega_y0], r[VR_domega_z0]};
     const double h_prev = t - u->t_k;
     double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
     double slope_rate[3], jerk[3];

@@ -294,15 +294,16 @@ static fmi2Status get_values(Instance *inst, const char *function, VariableType 
     if (null_argument(inst, function, "vr[]", vr)
         || null_argument(inst, function, "value[]", value))
         return fmi2Error;
-    model_refresh(inst);
-    /* values of an erroneous call are undefined (standard, section 2.1.7): no need to check
-     * all value references before the first copy */
-    for (size_t i = 0; i < nvr; i++) {
+    /* all value references first: a refused call changes nothing, not even the outputs
+     * that model_refresh brings up to date */
+    for (size_t i = 0; i < nvr; i++)
         if (!variable(vr[i], type)) {
             log_error(inst, "%s: %u is not the value reference of a %s variable", function,
                       (unsigned)vr[i], type_name(type));
             return fmi2Error;
         }
+    model_refresh(inst);
+    for (size_t i = 0; i < nvr; i++) {
         if (type == TYPE_REAL)
             ((fmi2Real *)value)[i] = inst->real[vr[i]];
         else if (type == TYPE_BOOLEAN)

@@ -171,7 +171,8 @@ static int instance_motion_held(const BaseMotion *u, const double *r)
  *
  * The base rate of a step is the first-order hold of the omega_* and domega_* samples. Where
  * the samples of two steps agree with a smooth signal (the trapezoidal rule holds to a
- * quarter of the slope change), the hold also gets the curvature the slope change shows.
+ * quarter of the slope change), the hold also gets the curvature the slope change shows,
+ * and where two successive steps did, the jerk.
  * Where the previous step's hold ended elsewhere, there are two cases:
  *  - a master sampling a smooth rate leaves a value mismatch below the step times the slope
  *    mismatch plus the slope change (O(h^2 omega'') without curvature, O(h^3 omega''') with
@@ -224,10 +225,11 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
         slope_rate[i] = m->motion_started && h_prev > 0.0
                             && fabs(trapezoid) <= 0.25 * fabs(slope_change) * h_prev
                         ? slope_change / h_prev : 0.0;
-        /* the jerk from two successive slope rates of equal steps */
-        jerk[i] = slope_rate[i] != 0.0 && u->slope_rate[i] != 0.0
-                      && fabs(h_prev - u->previous_span) <= 1e-9 * h_prev
-                  ? (slope_rate[i] - u->slope_rate[i]) / h_prev : 0.0;
+        /* the jerk from two successive slope rates, which belong to the middles of their
+         * steps */
+        jerk[i] = slope_rate[i] != 0.0 && u->slope_rate[i] != 0.0 && u->previous_span > 0.0
+                  ? (slope_rate[i] - u->slope_rate[i]) / (0.5 * (h_prev + u->previous_span))
+                  : 0.0;
         /* a backward difference is the curvature half a step back */
         curvature[i] = slope_rate[i] + 0.5 * jerk[i] * h_prev;
         changed |= mismatch[i] != 0.0 || slope_mismatch[i] != 0.0

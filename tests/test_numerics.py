@@ -118,3 +118,38 @@ def test_fmu_agrees_with_reference_model(fmu, servo_on):
     t, y = ref.simulate(p, ramp_inputs_ref, t_end, t_eval=r.time, rtol=1e-12, atol=1e-14)
     assert np.max(np.abs(r["alpha"] - y[0])) < 1e-7
     assert np.max(np.abs(r["beta"] - y[2])) < 1e-7
+
+
+def run_with_steps(fmu, inputs, steps, rtol=1e-11, logger=None):
+    """alpha at the communication points of a master with the given step sizes."""
+    s = fmu.instantiate(logger=logger, logging_on=logger is not None) if logger \
+        else fmu.instantiate()
+    try:
+        s.setupExperiment(tolerance=rtol, startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        t, alpha = 0.0, []
+        for h in list(steps) + [None]:
+            u = inputs(t)
+            s.setReal([fmu.vr[k] for k in u], [float(v) for v in u.values()])
+            alpha.append(s.getReal([fmu.vr["alpha"]])[0])
+            if h is not None:
+                s.doStep(t, h)
+                t += h
+        s.terminate()
+    finally:
+        s.freeInstance()
+    return np.array(alpha)
+
+
+def test_variable_communication_steps_keep_the_hold_smooth(fmu, log):
+    """A master with random steps of 0.5 to 1.5 ms samples the sinusoid: the hold's slope
+    rates and jerk account for the unequal steps, so alpha stays within 1e-7 rad of the same
+    run with every step cut into 16 (measured 4.9e-8; 2.6e-8 with equal 1 ms steps; 1.8e-7
+    when the jerk was used only between equal steps), and CVODE still does not restart."""
+    steps = np.random.default_rng(1).uniform(0.5e-3, 1.5e-3, 700)
+    coarse = run_with_steps(fmu, sine_rate, steps, logger=log)
+    fine = run_with_steps(fmu, sine_rate, np.repeat(steps / 16, 16))
+    assert np.max(np.abs(coarse - fine[::16])) < 1e-7
+    restarts = [m for _, _, m in log.records if "solver restarted" in m]
+    assert len(restarts) <= 2, restarts

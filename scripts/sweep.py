@@ -49,6 +49,7 @@ if SCRIPTS not in sys.path:
 
 import error_model as em  # noqa: E402
 import identify as idf  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
 from piga_fmu import DEFAULT_FMU, INPUTS, PigaFmu, REPO, STATUS, simulate  # noqa: E402
 
 STUDIES = os.path.join(SCRIPTS, "studies")
@@ -342,9 +343,16 @@ def simulate_checked(fmu, log, t_end, step, params, inputs, rtol, outputs,
                              f"t = {t:.3f} s of {t_end:g} s")
 
     slave = fmu.instantiate(name="sweep", logger=log)
+    mark = len(log.records)
     try:
         r = simulate(fmu, t_end, step, params=params, inputs=inputs, rtol=rtol, outputs=names,
                      instance=slave, on_point=guard)
+    except FMICallException:
+        # beta can pass abort_beta and the FMU's own servo-lost limit (0.5 rad) in one step
+        lost = [m for _, m in log.records[mark:] if "the servo lost the inner gimbal" in m]
+        if lost:
+            raise RunAborted("diverged", lost[-1]) from None
+        raise
     finally:
         slave.freeInstance()
     return r.time, U, r.outputs
@@ -1076,7 +1084,7 @@ def report_heatmap(s, rows, out_dir):
     lines += [f"![servo gain map]({png})"]
 
     n_unstable = sum(r["servo_unstable"] for r in rows)
-    agree = sum(bool(r["servo_unstable"]) == (not r["linear_stable"]) for r in rows)
+    agree = sum(bool(r["servo_unstable"]) == (not r["linear_stable_m12"]) for r in rows)
     ok = [r for r in rows if r["status"] == "ok"]
     in_spec = [r for r in ok if r["max_abs_beta"] <= 1e-3]
 
@@ -1087,11 +1095,11 @@ def report_heatmap(s, rows, out_dir):
                 sum(r["status"] != "ok" for r in un), len(un))
     c0, c1 = confusion("linear_stable"), confusion("linear_stable_m12")
     summary = [f"{len(rows)} gain pairs: the FMU warned 'servo loop unstable' for {n_unstable}; "
-               f"its Routh-Hurwitz test agrees with the poles of servo_design.py's plant for "
-               f"{agree}/{len(rows)}",
+               f"its Routh-Hurwitz test agrees with the poles of servo_design.py's plant "
+               f"(with M12) for {agree}/{len(rows)}",
                f"{len(ok)} ran the whole envelope subset without losing the null; "
                f"{len(in_spec)} keep max |beta| <= 1e-3 rad (the paper's bound)",
-               f"servo_design.py's plant: {c0[0]}/{c0[1]} linearly stable pairs ran, "
+               f"plant without M12: {c0[0]}/{c0[1]} linearly stable pairs ran, "
                f"{c0[2]}/{c0[3]} unstable ones diverged; with the M12 coupling: "
                f"{c1[0]}/{c1[1]} stable ran, {c1[2]}/{c1[3]} unstable diverged"]
     d = cell.get(min(cell, key=lambda k: abs(k[0] / nom_x - 1) + abs(k[1] / nom_y - 1)))

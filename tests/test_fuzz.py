@@ -1,9 +1,10 @@
 """Robustness of the FMI layer under fuzzing: tests/fuzz/run_fuzz.sh builds the libFuzzer
 harness tests/fuzz/fuzz_fmu.c (FMU sources + harness, clang -fsanitize=fuzzer,address,
 undefined), replays the reproducers of tests/fuzz/crashes/ and fuzzes API call sequences and
-serialized FMU states for a CI-sized budget. Any harness finding, sanitizer report, crash,
-timeout or memory blow-up fails. The budget is PIGA_FUZZ_BUDGET seconds (default 60); a
-longer local run is `bash tests/fuzz/run_fuzz.sh --time 600`."""
+serialized FMU states for a CI-sized budget, for the PIGA FMU and for the BaseMotion FMU
+behind the same FMI layer. Any harness finding, sanitizer report, crash, timeout or memory
+blow-up fails. The budget is PIGA_FUZZ_BUDGET seconds for PIGA (default 60) and a third of
+it for BaseMotion; a longer local run is `bash tests/fuzz/run_fuzz.sh --time 600`."""
 import os
 import re
 import shutil
@@ -18,14 +19,16 @@ BUDGET_S = int(os.environ.get("PIGA_FUZZ_BUDGET", "60"))
 MIN_EXECS = 1000  # far below what any healthy run reaches in the budget
 
 
-def test_fuzz_campaign_finds_nothing():
+@pytest.mark.parametrize("model, budget", [("piga", BUDGET_S),
+                                           ("basemotion", max(10, BUDGET_S // 3))])
+def test_fuzz_campaign_finds_nothing(model, budget):
     if shutil.which("clang") is None and os.geteuid() != 0:
         pytest.fail("clang is not installed, so the fuzzing campaign cannot run: install it "
                     "with its libFuzzer runtime (Debian: apt-get install clang "
                     "libclang-rt-14-dev), or run the tests as root so that "
                     "tests/fuzz/run_fuzz.sh installs it")
-    proc = subprocess.run(["bash", SCRIPT, "--time", str(BUDGET_S)], capture_output=True,
-                          text=True, timeout=BUDGET_S + 600)
+    proc = subprocess.run(["bash", SCRIPT, "--time", str(budget), "--model", model],
+                          capture_output=True, text=True, timeout=budget + 600)
     report = proc.stdout + proc.stderr
     print(report)
     setup = [line for line in proc.stdout.splitlines() if line.startswith("FAIL fuzz setup")]

@@ -7,7 +7,8 @@
  *                [--alpha-out FILE] [--mem-samples 20] [--sine AMP,FREQ]
  *
  * --sine makes the input change every step (omega_y0 = omega_y + AMP sin(2 pi FREQ t) with
- * domega_y0 its derivative), the path on which the FMU re-initialises CVODE in every doStep.
+ * domega_y0 its derivative): the FMU's time-varying-input path (CVODE stops at every step's
+ * end and restarts only where needed; docs/performance.md).
  *
  * Prints one JSON object on stdout with
  *   wall_s        setupExperiment .. terminate (the simulation loop; no dlopen/instantiate)

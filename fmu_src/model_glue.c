@@ -175,10 +175,10 @@ static int instance_motion_held(const BaseMotion *u, const double *r)
  * and where two successive steps did, the jerk.
  * Where the previous step's hold ended elsewhere, there are two cases:
  *  - a master sampling a smooth rate leaves a value mismatch below the step times the slope
- *    mismatch plus the slope change (O(h^2 omega'') without curvature, O(h^3 omega''') with
- *    it, against O(h omega'') for the slope change). Value and slope mismatch are
- *    blended out over the step by a cubic Hermite, so the rate stays continuously
- *    differentiable: CVODE then needs no restart, and few steps for the hold's seams;
+ *    mismatch plus the slope change (O(h^2 omega'') for the bare first-order hold, O(h^4)
+ *    with curvature and jerk, against O(h omega'') for the slope change). Value and slope
+ *    mismatch are blended out over the step by a cubic Hermite, so the rate stays
+ *    continuously differentiable: CVODE then needs no restart, and few steps for the seams;
  *  - a larger mismatch is a rate jump, i.e. an angular-acceleration impulse. The integrated
  *    momenta are continuous through it, so the jump needs no change of state; the gimbal
  *    rates follow from the same momenta at the new rate.

@@ -225,13 +225,20 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
         slope_rate[i] = m->motion_started && h_prev > 0.0
                             && fabs(trapezoid) <= 0.25 * fabs(slope_change) * h_prev
                         ? slope_change / h_prev : 0.0;
-        /* the jerk from two successive slope rates, which belong to the middles of their
-         * steps */
-        jerk[i] = slope_rate[i] != 0.0 && u->slope_rate[i] != 0.0 && u->previous_span > 0.0
-                  ? (slope_rate[i] - u->slope_rate[i]) / (0.5 * (h_prev + u->previous_span))
-                  : 0.0;
-        /* a backward difference is the curvature half a step back */
-        curvature[i] = slope_rate[i] + 0.5 * jerk[i] * h_prev;
+        /* The jerk from two successive slope rates; each belongs to the middle of its step,
+         * and a backward difference is the curvature half a step back. A kink inside a
+         * short step also looks like a large slope rate: harmless over a step like it, not
+         * over a far longer one. So over more than twice the step it was measured on, a
+         * slope rate is used only where it agrees with the one before to half its size. */
+        const double change = slope_rate[i] - u->slope_rate[i];
+        const int reach = t_end - t <= 2.0 * h_prev
+                        || (u->slope_rate[i] != 0.0
+                            && fabs(change)
+                               <= 0.5 * fmax(fabs(slope_rate[i]), fabs(u->slope_rate[i])));
+        jerk[i] = reach && slope_rate[i] != 0.0 && u->slope_rate[i] != 0.0
+                          && u->previous_span > 0.0
+                  ? change / (0.5 * (h_prev + u->previous_span)) : 0.0;
+        curvature[i] = reach ? slope_rate[i] + 0.5 * jerk[i] * h_prev : 0.0;
         changed |= mismatch[i] != 0.0 || slope_mismatch[i] != 0.0
                  || curvature[i] != u->curvature[i] || jerk[i] != u->jerk[i]
                  || a_new[i] != u->a[i];
@@ -244,7 +251,9 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
         u->jerk[i] = jerk[i];
         u->slope_rate[i] = slope_rate[i];
         u->blend[i] = smooth ? mismatch[i] : 0.0;
-        u->blend_slope[i] = smooth ? slope_mismatch[i] : 0.0;
+        /* where the value carries on exactly, a slope mismatch is a corner of the signal
+         * itself (a ramp starting at a communication point): kept, not smoothed */
+        u->blend_slope[i] = smooth && mismatch[i] != 0.0 ? slope_mismatch[i] : 0.0;
     }
     u->blend_span = t_end - t;
     u->previous_span = h_prev;

@@ -176,3 +176,40 @@ def test_a_jump_amid_changing_inputs_restarts_there_only(fmu):
                     if "solver restarted" in m]
         assert restarts[-1] == 0.5 and all(t < 0.01 for t in restarts[:-1]), restarts
     assert np.max(np.abs(runs[1e-8] - runs[1e-12])) < 1e-7
+
+
+def ramp_from(t_start, rate=1.0):
+    """omega_x0 ramping up from t_start, domega sampled from the right (t rounded, so that
+    masters adding up steps of different sizes see the corner at the same point)."""
+    def inputs(t):
+        t = round(t, 12)
+        return dict(omega_x0=rate * max(t - t_start, 0.0),
+                    domega_x0=rate if t >= t_start else 0.0)
+    return inputs
+
+
+def test_a_kink_inside_a_tiny_step_is_not_extrapolated(fmu):
+    """domega_x0 steps from 0 to 1 rad/s2 in the middle of a 1 us step between 1 ms steps.
+    The slope change over that step looks like a curvature of 1e6 rad/s3; extrapolated over
+    the next 1 ms step it put alpha 5e-4 rad off for good (review finding). Now a slope rate
+    is used that far beyond its own step only where the one before agrees: 8e-8 rad left
+    (the kink's own sampling error), against a run with every step cut into 100."""
+    kink, tiny = 0.2, 1e-6
+    steps = np.concatenate([np.full(199, 1e-3), [1e-3 - tiny / 2, tiny, 1e-3 - tiny / 2],
+                            np.full(100, 1e-3)])
+    inputs = ramp_from(kink)
+    coarse = run_with_steps(fmu, inputs, steps)
+    fine = run_with_steps(fmu, inputs, np.repeat(steps / 100, 100))
+    assert np.max(np.abs(coarse - fine[::100])) < 1e-6
+
+
+def test_a_ramp_starting_at_a_communication_point_is_exact(fmu):
+    """A rate ramp whose corner falls on a communication point, sampled exactly: the value
+    carries on and only the slope changes, which is a corner of the signal itself, so the
+    hold keeps it instead of blending it over the next step (that cost D h^2/12 = 1.7e-5 rad
+    at 10 ms steps; review finding). Same result as with steps a hundred times finer."""
+    steps = np.full(60, 1e-2)
+    inputs = ramp_from(0.2, rate=2.0)
+    coarse = run_with_steps(fmu, inputs, steps, rtol=1e-11)
+    fine = run_with_steps(fmu, inputs, np.repeat(steps / 100, 100), rtol=1e-11)
+    assert np.max(np.abs(coarse - fine[::100])) < 1e-8

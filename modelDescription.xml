@@ -225,6 +225,9 @@
     <ScalarVariable name="beta_pickoff" valueReference="51" causality="output" variability="continuous" initial="calculated" description="the pickoff's reading of beta: beta plus its noise, the servo's input">
       <Real declaredType="Angle"/>
     </ScalarVariable>
+    <ScalarVariable name="estimate_domega" valueReference="52" causality="parameter" variability="fixed" initial="exact" description="for masters that give the base rate without its derivative: ignore domega_* and take it from the last three omega_* samples (smooth base motion only: a rate step then overshoots)">
+      <Boolean start="false"/>
+    </ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

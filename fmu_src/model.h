@@ -18,6 +18,7 @@ typedef struct {
     double I_X2, I_Y2, I_Z2, J_X2Y2, J_X2Z2, J_Y2Z2;  /* inner gimbal + rotor, frame 2 */
     double M_X1R, M_Y2R;
     int servo_on;
+    int estimate_domega;  /* domega_* from the omega_* samples (model_glue.c) */
     double servo_kp, servo_ki, servo_kd, servo_tau, c_Y2;
     int counts_per_rev;
     double pickoff_noise, encoder_noise;  /* standard deviations: rad, counts */
@@ -42,6 +43,7 @@ typedef struct {
     double jerk[3];
     double slope_rate[3];  /* the last backward difference of domega, for the next jerk */
     double previous_span;  /* the length of the step before this one */
+    double omega_before[3];  /* the omega_* sample before omega_k (estimate_domega) */
     double blend[3];
     double blend_slope[3];
     double blend_span;

@@ -23,6 +23,7 @@ static void instance_load_parameters(Instance *inst)
     p->J_X2Y2 = r[VR_J_X2Y2]; p->J_X2Z2 = r[VR_J_X2Z2]; p->J_Y2Z2 = r[VR_J_Y2Z2];
     p->M_X1R = r[VR_M_X1R]; p->M_Y2R = r[VR_M_Y2R];
     p->servo_on = inst->boolean[VR_servo_on] != fmi2False;
+    p->estimate_domega = inst->boolean[VR_estimate_domega] != fmi2False;
     p->servo_kp = r[VR_servo_kp]; p->servo_ki = r[VR_servo_ki]; p->servo_kd = r[VR_servo_kd];
     p->servo_tau = r[VR_servo_tau]; p->c_Y2 = r[VR_c_Y2];
     p->counts_per_rev = inst->integer[VR_counts_per_rev];
@@ -89,7 +90,7 @@ static void instance_update_outputs(Instance *inst, const double *a_comp)
             a[i] = u->a[i];
         } else {
             omega[i] = inst->real[omega_vr[i]];
-            domega[i] = inst->real[domega_vr[i]];
+            domega[i] = inst->model.params.estimate_domega ? 0.0 : inst->real[domega_vr[i]];
             a[i] = inst->real[a_vr[i]];
         }
     }
@@ -152,14 +153,38 @@ static int instance_change_needs_restart(Instance *inst, const BaseMotion *befor
     return !(sum / PIGA_NX <= 1.0);
 }
 
+/* The angular acceleration samples of the step starting at t: the domega_* inputs, or with
+ * estimate_domega the derivative at t of the parabola through the last three omega_*
+ * samples (the secant of the last two after the first step, 0 at the start). */
+static void instance_domega_samples(const Instance *inst, double t, double domega[3])
+{
+    static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
+    static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
+    const double *r = inst->real;
+    const ModelData *m = &inst->model;
+    const BaseMotion *u = &m->motion;
+    const double h1 = t - u->t_k, h2 = u->previous_span;
+    for (int i = 0; i < 3; i++) {
+        if (!m->params.estimate_domega)
+            domega[i] = r[domega_vr[i]];
+        else if (!m->motion_started || !(h1 > 0.0))
+            domega[i] = 0.0;
+        else if (!(h2 > 0.0))
+            domega[i] = (r[omega_vr[i]] - u->omega_k[i]) / h1;
+        else
+            domega[i] = r[omega_vr[i]] * (2.0 * h1 + h2) / (h1 * (h1 + h2))
+                      - u->omega_k[i] * (h1 + h2) / (h1 * h2)
+                      + u->omega_before[i] * h1 / (h2 * (h1 + h2));
+    }
+}
+
 /* Whether the inputs are the previous step's constant base motion, unchanged. */
-static int instance_motion_held(const BaseMotion *u, const double *r)
+static int instance_motion_held(const BaseMotion *u, const double *r, const double domega[3])
 {
     static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
     static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
-    static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
     for (int i = 0; i < 3; i++)
-        if (r[domega_vr[i]] != 0.0 || u->domega[i] != 0.0 || u->curvature[i] != 0.0
+        if (domega[i] != 0.0 || u->domega[i] != 0.0 || u->curvature[i] != 0.0
             || u->jerk[i] != 0.0 || u->slope_rate[i] != 0.0
             || u->blend[i] != 0.0 || u->blend_slope[i] != 0.0 || r[a_vr[i]] != u->a[i]
             || r[omega_vr[i]] != u->omega_k[i])
@@ -193,7 +218,11 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     const double *r = inst->real;
     ModelData *m = &inst->model;
     BaseMotion *u = &m->motion;
-    if (m->motion_started && m->params.pickoff_noise <= 0.0 && instance_motion_held(u, r)) {
+    double domega_new[3];
+    instance_domega_samples(inst, t, domega_new);
+    if (m->motion_started && m->params.pickoff_noise <= 0.0
+        && instance_motion_held(u, r, domega_new)) {
+        memcpy(u->omega_before, u->omega_k, sizeof u->omega_before);
         u->previous_span = t - u->t_k;  /* the same constant inputs: the fast path */
         u->t_k = t;
         u->blend_span = t_end - t;
@@ -203,7 +232,6 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     const BaseMotion before = *u;
     const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
     const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
-    const double domega_new[3] = {r[VR_domega_x0], r[VR_domega_y0], r[VR_domega_z0]};
     const double h_prev = t - u->t_k;
     double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
     double slope_rate[3], jerk[3];
@@ -245,6 +273,7 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     }
     for (int i = 0; i < 3; i++) {
         u->a[i] = a_new[i];
+        u->omega_before[i] = u->omega_k[i];
         u->omega_k[i] = omega_new[i];
         u->domega[i] = domega_new[i];
         u->curvature[i] = curvature[i];

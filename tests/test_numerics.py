@@ -213,3 +213,25 @@ def test_a_ramp_starting_at_a_communication_point_is_exact(fmu):
     coarse = run_with_steps(fmu, inputs, steps, rtol=1e-11)
     fine = run_with_steps(fmu, inputs, np.repeat(steps / 100, 100), rtol=1e-11)
     assert np.max(np.abs(coarse - fine[::100])) < 1e-8
+
+
+def test_estimated_domega_serves_masters_without_derivatives(fmu, log):
+    """A master that gives omega_* but no domega_* (a zero-order hold): with the parameter
+    estimate_domega the FMU takes the derivative from the last three rate samples, and the
+    hold does the rest. From t = 0.1 s (the estimate has no history in the first two steps,
+    and alpha keeps what the start transient made of that) alpha is within 1e-6 rad of the
+    response to the true sinusoid (measured 1.8e-7), where the plain zero-order hold is
+    8.9e-4 off; CVODE restarts only a few times, not in every step."""
+    exact = alpha_over_1s(fmu, sine_rate, 6.25e-5)
+    errors = {}
+    for estimate in (False, True):
+        inst = fmu.instantiate(logger=log, logging_on=True)
+        r = simulate(fmu, 1.0, 1e-3, params=dict(estimate_domega=estimate), inputs=held_rate,
+                     rtol=1e-11, outputs=("alpha",), instance=inst)
+        k = np.searchsorted(exact.time, r.time - 1e-12)
+        errors[estimate] = np.max(np.abs(r["alpha"] - exact["alpha"][k])[r.time >= 0.1])
+        restarts = [m for _, _, m in log.records if "solver restarted" in m]
+        log.records.clear()
+        if estimate:
+            assert len(restarts) <= 10, restarts
+    assert errors[True] < 1e-6 and errors[False] > 1000 * errors[True], errors

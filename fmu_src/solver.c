@@ -8,6 +8,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "dq_jacobian.h"
 #include "solver.h"
 
 /* Per communication step; a step that needs more has met a problem the user must see. */
@@ -45,8 +46,12 @@ static int cvode_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
     return call_rhs(data, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
 }
 
-/* Difference-quotient dense Jacobian, the same algorithm as CVODE's built-in one (column j
- * perturbed by max(sqrt(eps) |y_j|, min_inc / ewt_j)), but on storage allocated once, so a
+static int dq_rhs(double t, const double *y, double *ydot, void *user)
+{
+    return call_rhs(user, t, y, ydot);
+}
+
+/* The difference quotient of CVODE's own (dq_jacobian.h), on storage allocated once, so a
  * communication step allocates nothing. */
 static int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data,
                           N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
@@ -54,28 +59,7 @@ static int cvode_jacobian(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, v
     Solver *s = data;
     (void)tmp2;
     (void)tmp3;
-    sunrealtype h = 0.0;
-    if (CVodeGetErrWeights(s->cvode, s->ewt) != CV_SUCCESS
-        || CVodeGetCurrentStep(s->cvode, &h) != CV_SUCCESS)
-        return -1;
-    double *yd = N_VGetArrayPointer(y);
-    const double *ew = N_VGetArrayPointer(s->ewt);
-    const double fnorm = N_VWrmsNorm(fy, s->ewt);
-    const double min_inc = fnorm != 0.0 ? 1000.0 * fabs(h) * DBL_EPSILON * s->n * fnorm : 1.0;
-    int flag = 0;
-    for (int j = 0; j < s->n && flag == 0; j++) {
-        const double saved = yd[j];
-        const double inc = fmax(sqrt(DBL_EPSILON) * fabs(saved), min_inc / ew[j]);
-        yd[j] = saved + inc;
-        flag = call_rhs(s, t, yd, N_VGetArrayPointer(tmp1));
-        yd[j] = saved;
-        if (flag == 0) {
-            N_VSetArrayPointer(SUNDenseMatrix_Column(J, j), s->column);
-            N_VLinearSum(1.0 / inc, tmp1, -1.0 / inc, fy, s->column);
-        }
-    }
-    N_VSetArrayPointer(NULL, s->column);
-    return flag;
+    return dq_jacobian_dense(s->cvode, t, y, fy, J, s->ewt, s->column, tmp1, dq_rhs, s);
 }
 
 static int cvode_weights(N_Vector y, N_Vector ewt, void *data)

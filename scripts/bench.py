@@ -117,7 +117,8 @@ def prepare(make):
          DRIVER, os.path.join(bench_src, "bench_driver.c"), "-ldl", "-lm"])
     run(["gcc", "-O2", "-std=c11", "-Wall", "-Wextra", f"-I{SNAP_SRC}", "-o", BARE,
          os.path.join(bench_src, "bare_cvode.c"), os.path.join(SNAP_SRC, "model.c"),
-         os.path.join(SNAP_SRC, "servo.c")] + SUNDIALS + ["-lm", "-ldl"])
+         os.path.join(SNAP_SRC, "servo.c"), os.path.join(SNAP_SRC, "dq_jacobian.c")]
+        + SUNDIALS + ["-lm", "-ldl"])
     run(["gcc", "-O2", "-shared", "-fPIC", "-Wall", "-o", SHIM,
          os.path.join(bench_src, "malloc_count.c")])
     # The FMU's own sources plus fmu_stats.c (exports bench_fmu_stats), flags as the Makefile.

@@ -1,7 +1,8 @@
 /* Bare CVODE on the PIGA right-hand side, with no FMI layer: the benchmark's baseline.
  *
- * Compiled by scripts/bench.py together with fmu_src/model.c and fmu_src/servo.c (the same
- * piga_derivatives the FMU integrates) and linked against the same static SUNDIALS libraries.
+ * Compiled by scripts/bench.py together with fmu_src/model.c, servo.c and dq_jacobian.c (the
+ * same piga_derivatives and Jacobian the FMU uses) and linked against the same static SUNDIALS
+ * libraries.
  * The integrator is set up as fmu_src/solver.c does it (BDF, dense direct solver,
  * difference-quotient Jacobian, the error weights of piga_error_weights), so the only
  * differences from the FMU are the ones chosen on the command line:
@@ -40,7 +41,6 @@
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
-#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -53,6 +53,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "bench_common.h"
+#include "dq_jacobian.h"
 #include "model.h"
 #include "servo.h"
 #include "variables.h"
@@ -72,17 +73,21 @@ typedef struct {
 
 typedef unsigned long long (*CountFn)(void);
 
-/* The FMU's rhs (fmi2_api.c) without the Instance indirection: same calls, same checks. */
-static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
+/* The FMU's rhs (model_glue.c) without the Instance indirection: same calls, same checks. */
+static int rhs_values(double t, const double *y, double *ydot, void *data)
 {
     Problem *pb = data;
-    double *xdot = N_VGetArrayPointer(ydot);
-    if (piga_derivatives(&pb->p, &pb->u, t, N_VGetArrayPointer(y), xdot) != 0)
+    if (piga_derivatives(&pb->p, &pb->u, t, y, ydot) != 0)
         return -1;
     for (int i = 0; i < PIGA_NX; i++)
-        if (!isfinite(xdot[i]))
+        if (!isfinite(ydot[i]))
             return 1;
     return 0;
+}
+
+static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
+{
+    return rhs_values(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), data);
 }
 
 /* The FMU's error weights (model_glue.c: piga_error_weights at the step's base rate). */
@@ -93,39 +98,22 @@ static int error_weights(N_Vector y, N_Vector ewt, void *data)
                               N_VGetArrayPointer(ewt)) == 0 ? 0 : -1;
 }
 
-/* The difference quotient of cvLsDenseDQJac (SUNDIALS 6.4 cvode_ls.c), same increments
- * (constraints are not used here), without its per-call N_VCloneEmpty/N_VDestroy. */
+/* The right-hand side as the Jacobian calls it, counted. */
+static int dq_rhs(double t, const double *y, double *ydot, void *data)
+{
+    ((Problem *)data)->dq_rhs++;
+    return rhs_values(t, y, ydot, data);
+}
+
+/* The FMU's Jacobian (fmu_src/dq_jacobian.c): cvLsDenseDQJac's difference quotient without
+ * its per-call N_VCloneEmpty/N_VDestroy. */
 static int user_dq_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data,
                        N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
 {
     Problem *pb = data;
     (void)tmp2;
     (void)tmp3;
-    sunrealtype h = 0.0;
-    if (CVodeGetErrWeights(pb->cvode, pb->ewt) != CV_SUCCESS
-        || CVodeGetCurrentStep(pb->cvode, &h) != CV_SUCCESS)
-        return -1;
-    const sunindextype n = SUNDenseMatrix_Columns(J);
-    double *yd = N_VGetArrayPointer(y), *ew = N_VGetArrayPointer(pb->ewt);
-    const double srur = sqrt(DBL_EPSILON);
-    const double fnorm = N_VWrmsNorm(fy, pb->ewt);
-    const double min_inc = fnorm != 0.0 ? 1000.0 * fabs(h) * DBL_EPSILON * (double)n * fnorm
-                                        : 1.0;
-    int retval = 0;
-    for (sunindextype j = 0; j < n; j++) {
-        N_VSetArrayPointer(SUNDenseMatrix_Column(J, j), pb->col);
-        const double saved = yd[j];
-        const double inc = fmax(srur * fabs(saved), min_inc / ew[j]);
-        yd[j] += inc;
-        retval = rhs(t, y, tmp1, data);
-        pb->dq_rhs++;
-        yd[j] = saved;
-        if (retval != 0)
-            break;
-        N_VLinearSum(1.0 / inc, tmp1, -1.0 / inc, fy, pb->col);
-    }
-    N_VSetArrayPointer(NULL, pb->col);
-    return retval;
+    return dq_jacobian_dense(pb->cvode, t, y, fy, J, pb->ewt, pb->col, tmp1, dq_rhs, pb);
 }
 
 static double start(int vr) { return PIGA_VARIABLES[vr].start; }

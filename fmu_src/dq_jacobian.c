@@ -1,0 +1,36 @@
+#include <float.h>
+#include <math.h>
+
+#include <cvode/cvode.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "dq_jacobian.h"
+
+int dq_jacobian_dense(void *cvode, double t, N_Vector y, N_Vector fy, SUNMatrix J,
+                      N_Vector ewt, N_Vector column, N_Vector tmp, DqRhs rhs, void *user)
+{
+    sunrealtype h = 0.0;
+    if (CVodeGetErrWeights(cvode, ewt) != CV_SUCCESS
+        || CVodeGetCurrentStep(cvode, &h) != CV_SUCCESS)
+        return -1;
+    const sunindextype n = SUNDenseMatrix_Columns(J);
+    double *yd = N_VGetArrayPointer(y);
+    const double *ew = N_VGetArrayPointer(ewt);
+    const double fnorm = N_VWrmsNorm(fy, ewt);
+    const double min_inc = fnorm != 0.0 ? 1000.0 * fabs(h) * DBL_EPSILON * (double)n * fnorm
+                                        : 1.0;
+    int flag = 0;
+    for (sunindextype j = 0; j < n && flag == 0; j++) {
+        const double saved = yd[j];
+        const double inc = fmax(sqrt(DBL_EPSILON) * fabs(saved), min_inc / ew[j]);
+        yd[j] = saved + inc;
+        flag = rhs(t, yd, N_VGetArrayPointer(tmp), user);
+        yd[j] = saved;
+        if (flag == 0) {
+            N_VSetArrayPointer(SUNDenseMatrix_Column(J, j), column);
+            N_VLinearSum(1.0 / inc, tmp, -1.0 / inc, fy, column);
+        }
+    }
+    N_VSetArrayPointer(NULL, column);
+    return flag;
+}

@@ -12,6 +12,11 @@
  * are far closer to the null). */
 #define SERVO_LOST_BETA 0.5
 
+/* The base-motion inputs, axis by axis. */
+static const int A_VR[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
+static const int OMEGA_VR[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
+static const int DOMEGA_VR[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
+
 static void instance_load_parameters(Instance *inst)
 {
     const double *r = inst->real;
@@ -59,6 +64,29 @@ static void instance_encoder_reading(Instance *inst, int first, int draw)
         ? counts * (6.283185307179586 / p->counts_per_rev) * p->H / (p->m * p->l) : 0.0;
 }
 
+/* The angular acceleration samples of the step starting at t: the domega_* inputs, or with
+ * estimate_domega the derivative at t of the parabola through the last three omega_*
+ * samples (the secant of the last two after the first step, 0 at the start). */
+static void instance_domega_samples(const Instance *inst, double t, double domega[3])
+{
+    const double *r = inst->real;
+    const ModelData *m = &inst->model;
+    const BaseMotion *u = &m->motion;
+    const double h1 = t - u->t_k, h2 = u->previous_span;
+    for (int i = 0; i < 3; i++) {
+        if (!m->params.estimate_domega)
+            domega[i] = r[DOMEGA_VR[i]];
+        else if (!m->motion_started || !(h1 > 0.0))
+            domega[i] = 0.0;
+        else if (!(h2 > 0.0))
+            domega[i] = (r[OMEGA_VR[i]] - u->omega_k[i]) / h1;
+        else
+            domega[i] = r[OMEGA_VR[i]] * (2.0 * h1 + h2) / (h1 * (h1 + h2))
+                      - u->omega_k[i] * (h1 + h2) / (h1 * h2)
+                      + u->omega_before[i] * h1 / (h2 * (h1 + h2));
+    }
+}
+
 /* a_comp: the compensated specific force if already known (instance_state_from_solver). */
 static void instance_update_outputs(Instance *inst, const double *a_comp)
 {
@@ -79,19 +107,16 @@ static void instance_update_outputs(Instance *inst, const double *a_comp)
     }
     /* The base motion at the output time: the end of the step just taken (so a_comp does not
      * feed inputs set for the next step through), or the inputs themselves before any step. */
-    static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
-    static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
-    static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
     const BaseMotion *u = &inst->model.motion;
     double omega[3], domega[3], a[3];
-    piga_base_rate(u, inst->time, omega, domega);
-    for (int i = 0; i < 3; i++) {
-        if (inst->model.motion_started) {
-            a[i] = u->a[i];
-        } else {
-            omega[i] = inst->real[omega_vr[i]];
-            domega[i] = inst->model.params.estimate_domega ? 0.0 : inst->real[domega_vr[i]];
-            a[i] = inst->real[a_vr[i]];
+    if (inst->model.motion_started) {
+        piga_base_rate(u, inst->time, omega, domega);
+        memcpy(a, u->a, sizeof a);
+    } else {
+        instance_domega_samples(inst, inst->time, domega);
+        for (int i = 0; i < 3; i++) {
+            omega[i] = inst->real[OMEGA_VR[i]];
+            a[i] = inst->real[A_VR[i]];
         }
     }
     inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->model.params, x, omega,
@@ -153,41 +178,14 @@ static int instance_change_needs_restart(Instance *inst, const BaseMotion *befor
     return !(sum / PIGA_NX <= 1.0);
 }
 
-/* The angular acceleration samples of the step starting at t: the domega_* inputs, or with
- * estimate_domega the derivative at t of the parabola through the last three omega_*
- * samples (the secant of the last two after the first step, 0 at the start). */
-static void instance_domega_samples(const Instance *inst, double t, double domega[3])
-{
-    static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
-    static const int domega_vr[3] = {VR_domega_x0, VR_domega_y0, VR_domega_z0};
-    const double *r = inst->real;
-    const ModelData *m = &inst->model;
-    const BaseMotion *u = &m->motion;
-    const double h1 = t - u->t_k, h2 = u->previous_span;
-    for (int i = 0; i < 3; i++) {
-        if (!m->params.estimate_domega)
-            domega[i] = r[domega_vr[i]];
-        else if (!m->motion_started || !(h1 > 0.0))
-            domega[i] = 0.0;
-        else if (!(h2 > 0.0))
-            domega[i] = (r[omega_vr[i]] - u->omega_k[i]) / h1;
-        else
-            domega[i] = r[omega_vr[i]] * (2.0 * h1 + h2) / (h1 * (h1 + h2))
-                      - u->omega_k[i] * (h1 + h2) / (h1 * h2)
-                      + u->omega_before[i] * h1 / (h2 * (h1 + h2));
-    }
-}
-
 /* Whether the inputs are the previous step's constant base motion, unchanged. */
 static int instance_motion_held(const BaseMotion *u, const double *r, const double domega[3])
 {
-    static const int a_vr[3] = {VR_a_x0, VR_a_y0, VR_a_z0};
-    static const int omega_vr[3] = {VR_omega_x0, VR_omega_y0, VR_omega_z0};
     for (int i = 0; i < 3; i++)
         if (domega[i] != 0.0 || u->domega[i] != 0.0 || u->curvature[i] != 0.0
             || u->jerk[i] != 0.0 || u->slope_rate[i] != 0.0
-            || u->blend[i] != 0.0 || u->blend_slope[i] != 0.0 || r[a_vr[i]] != u->a[i]
-            || r[omega_vr[i]] != u->omega_k[i])
+            || u->blend[i] != 0.0 || u->blend_slope[i] != 0.0 || r[A_VR[i]] != u->a[i]
+            || r[OMEGA_VR[i]] != u->omega_k[i])
             return 0;
     return 1;
 }
@@ -230,8 +228,8 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
         return;
     }
     const BaseMotion before = *u;
-    const double omega_new[3] = {r[VR_omega_x0], r[VR_omega_y0], r[VR_omega_z0]};
-    const double a_new[3] = {r[VR_a_x0], r[VR_a_y0], r[VR_a_z0]};
+    const double omega_new[3] = {r[OMEGA_VR[0]], r[OMEGA_VR[1]], r[OMEGA_VR[2]]};
+    const double a_new[3] = {r[A_VR[0]], r[A_VR[1]], r[A_VR[2]]};
     const double h_prev = t - u->t_k;
     double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
     double slope_rate[3], jerk[3];

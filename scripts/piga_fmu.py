@@ -97,7 +97,8 @@ class Result:
 
 def simulate(fmu, t_end, step=1e-3, params=None, inputs=None, rtol=1e-8,
              outputs=OUTPUTS, instance=None, on_point=None):
-    """Run one simulation from t = 0 to t_end with a fixed communication step.
+    """Run one simulation from t = 0 to t_end with a fixed communication step, or with the
+    step sizes of a sequence `step` (whose sum must be t_end).
 
     inputs: a dict of constant input values, or a function t -> dict evaluated at every
     communication point (for a time-varying base motion it must also give domega_*).
@@ -112,10 +113,18 @@ def simulate(fmu, t_end, step=1e-3, params=None, inputs=None, rtol=1e-8,
         fmu.set_values(slave, params)
         slave.enterInitializationMode()
         slave.exitInitializationMode()
-        n = int(round(t_end / step))
+        if np.ndim(step) == 0:
+            n = int(round(t_end / step))
+            times = np.arange(n + 1) * step
+            sizes = np.full(n, float(step))
+        else:
+            sizes = np.asarray(step, dtype=float)
+            n = len(sizes)
+            times = np.concatenate([[0.0], np.cumsum(sizes)])
+            if abs(times[-1] - t_end) > 1e-9 * max(1.0, abs(t_end)):
+                raise ValueError(f"the steps add up to {times[-1]!r}, not t_end = {t_end!r}")
         vrs = [fmu.vr[o] for o in outputs]
         values = np.empty((n + 1, len(outputs)))
-        times = np.arange(n + 1) * step
         in_names = None
         for k in range(n + 1):
             u = inputs(times[k]) if callable(inputs) else (inputs or {})
@@ -128,7 +137,7 @@ def simulate(fmu, t_end, step=1e-3, params=None, inputs=None, rtol=1e-8,
             if on_point is not None:
                 on_point(k, times[k], u, values[k])
             if k < n:
-                slave.doStep(currentCommunicationPoint=times[k], communicationStepSize=step)
+                slave.doStep(currentCommunicationPoint=times[k], communicationStepSize=sizes[k])
         slave.terminate()
     finally:
         if instance is None:

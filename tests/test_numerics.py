@@ -124,24 +124,12 @@ def test_fmu_agrees_with_reference_model(fmu, servo_on):
 
 def run_with_steps(fmu, inputs, steps, rtol=1e-11, logger=None):
     """alpha at the communication points of a master with the given step sizes."""
-    s = fmu.instantiate(logger=logger, logging_on=logger is not None) if logger \
-        else fmu.instantiate()
+    instance = fmu.instantiate(logger=logger, logging_on=logger is not None)
     try:
-        s.setupExperiment(tolerance=rtol, startTime=0.0)
-        s.enterInitializationMode()
-        s.exitInitializationMode()
-        t, alpha = 0.0, []
-        for h in list(steps) + [None]:
-            u = inputs(t)
-            s.setReal([fmu.vr[k] for k in u], [float(v) for v in u.values()])
-            alpha.append(s.getReal([fmu.vr["alpha"]])[0])
-            if h is not None:
-                s.doStep(t, h)
-                t += h
-        s.terminate()
+        return simulate(fmu, float(np.sum(steps)), steps, inputs=inputs, rtol=rtol,
+                        outputs=("alpha",), instance=instance)["alpha"]
     finally:
-        s.freeInstance()
-    return np.array(alpha)
+        instance.freeInstance()
 
 
 def test_variable_communication_steps_keep_the_hold_smooth(fmu, log):

@@ -383,7 +383,6 @@ def main():
                "bare normal": lambda: bare(h, t_end, "normal", tag=f"bst_{h:g}")}
         res = interleaved(fns, c_reps)
         drv[h], bst[h] = res["driver"], res["bare normal"]
-    bnorm = bst[1e-3]
 
     log("FMU's own CVODE counters (instrumented rebuild PIGA_stats.so, one run per step)")
     cnt = {}
@@ -498,7 +497,6 @@ def main():
         "drv_over_bdf": d3 / sp["BDF"]["wall_s"],
         "drv_over_bare_normal_per_step": {f"{h:g}": drv[h]["wall_s"] / bst[h]["wall_s"]
                                           for h in STEPS},
-        "drv_over_bare_normal": d3 / bnorm["wall_s"],
         "drv_over_bare_normal_equal_acc": d3 / bnorm_eq["wall_s"] if bnorm_eq else None,
         "fmpy_over_drv": {f"{h:g}": fm[h]["wall_s"] / drv[h]["wall_s"] for h in STEPS},
         "drv_over_scipy_cosim": (1e6 * d3 / (t_end / 1e-3)) / R["scipy_cosim"]["per_step_us"],

@@ -24,20 +24,17 @@ import sys
 
 import numpy as np
 
+from bench import SUNDIALS, run as run_checked
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 OUT = os.path.join(REPO, "build", "bench_versions")
 FMI = os.path.join(os.path.dirname(__import__("fmpy").__file__), "c-code")
-SUNDIALS = ["-Wl,-Bstatic", "-lsundials_cvode", "-lsundials_sunlinsoldense",
-            "-lsundials_sunmatrixdense", "-lsundials_nvecserial", "-Wl,-Bdynamic"]
 SINE = ["--sine", "0.5,1.5"]
 
 
-def run(cmd, **kw):
-    r = subprocess.run(cmd, capture_output=True, text=True, **kw)
-    if r.returncode != 0:
-        sys.exit(f"failed ({r.returncode}): {' '.join(cmd)}\n{r.stderr}")
-    return r.stdout
+def run(cmd, env=None):
+    return run_checked(cmd, env).stdout
 
 
 def source_tree(rev):

@@ -234,7 +234,7 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
     double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
     double slope_rate[3], jerk[3];
     piga_base_rate(u, t, omega_end, slope_end);
-    int changed = 0, smooth = 1;
+    int changed = 0, smooth = 1, a_changed = 0;
     for (int i = 0; i < 3; i++) {
         /* a master sampling omega(t) = w0 + dw t differs from the hold by rounding only */
         mismatch[i] = omega_end[i] - omega_new[i];
@@ -265,9 +265,9 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
                           && u->previous_span > 0.0
                   ? change / (0.5 * (h_prev + u->previous_span)) : 0.0;
         curvature[i] = reach ? slope_rate[i] + 0.5 * jerk[i] * h_prev : 0.0;
+        a_changed |= a_new[i] != u->a[i];
         changed |= mismatch[i] != 0.0 || slope_mismatch[i] != 0.0
-                 || curvature[i] != u->curvature[i] || jerk[i] != u->jerk[i]
-                 || a_new[i] != u->a[i];
+                 || curvature[i] != u->curvature[i] || jerk[i] != u->jerk[i] || a_changed;
     }
     for (int i = 0; i < 3; i++) {
         u->a[i] = a_new[i];
@@ -297,10 +297,14 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
         m->solver_restart = 1;
         m->motion_started = 1;
         changed = 0;  /* nothing to compare with yet */
-    } else if (changed && !m->solver_restart
-               && (solver_stepped_past(inst->res.solver, t)
-                   || instance_change_needs_restart(inst, &before, t))) {
-        m->solver_restart = 1;
+    } else if (changed && !m->solver_restart) {
+        /* The right-hand side depends on the base rate, not on its derivative: where the
+         * rate carries on (blended, or an exact corner) with the same specific force and no
+         * new noise sample, it is continuous at t, and only a step past t needs a restart. */
+        const int rhs_continuous = smooth && !a_changed && m->params.pickoff_noise <= 0.0;
+        if (solver_stepped_past(inst->res.solver, t)
+            || (!rhs_continuous && instance_change_needs_restart(inst, &before, t)))
+            m->solver_restart = 1;
     }
     m->inputs_varying = changed;
 }

@@ -53,8 +53,8 @@ venv: $(PY)
 FMI_HEADERS = $(shell $(PY) -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))")
 
 # --- the FMU ---------------------------------------------------------------------------------
-$(GEN)/model_variables.h: modelDescription.xml scripts/gen_variables.py
-	$(PYTHON3) scripts/gen_variables.py $< $(GEN)
+$(GEN)/model_variables.h: modelDescription.xml scripts/piga_fmu/gen_variables.py
+	$(PYTHON3) scripts/piga_fmu/gen_variables.py $< $(GEN)
 
 $(SO): $(SOURCES) $(HEADERS) $(GEN)/model_variables.h fmu_src/exports.map | $(PY)
 	@mkdir -p $(dir $@)
@@ -78,8 +78,8 @@ BM_SO   := $(BM_DIR)/binaries/linux64/BaseMotion.so
 BM_FMU  := $(BUILD)/BaseMotion.fmu
 FMI_LAYER := fmu_src/fmi2_api.c fmu_src/fmu_state.c fmu_src/logging.c fmu_src/glibc_compat.c
 
-$(BM_GEN)/model_variables.h: $(BM_SRC)/modelDescription.xml scripts/gen_variables.py
-	$(PYTHON3) scripts/gen_variables.py $< $(BM_GEN)
+$(BM_GEN)/model_variables.h: $(BM_SRC)/modelDescription.xml scripts/piga_fmu/gen_variables.py
+	$(PYTHON3) scripts/piga_fmu/gen_variables.py $< $(BM_GEN)
 
 # -I order: the model's own directory first, so its model_data.h is the one instance.h gets
 $(BM_SO): $(FMI_LAYER) $(HEADERS) $(wildcard $(BM_SRC)/*.c $(BM_SRC)/*.h) \

@@ -1,28 +1,94 @@
-# piga-fmu: `make fmu` builds build/PIGA.fmu, `make demo` runs the section-3 scenarios,
-# `make test` runs the test suite. demo and test install what is missing first.
+# piga-fmu: `make fmu` builds the FMUs, `make demo` runs the section-3 scenarios, `make test`
+# runs the test suite. demo and test install what is missing first.
+#
+# One core, N models, FMI versions, platforms: an FMU is the version-neutral core
+# (fmu_src/core), the adapter of its FMI version (fmu_src/fmi2), one model folder
+# (fmu_src/piga, fmu_src/basemotion) and the shims of its platform (fmu_src/platform/P),
+# put together by the one template fmu_rules below. Scripts that compile the same sources
+# differently (fuzzing, sanitizers, benchmarks) ask for them: `make -s print-VARIABLE`.
 
-PYTHON3 ?= python3
-VENV    := .venv
-PY      := $(VENV)/bin/python
-BUILD   := build
-GEN     := $(BUILD)/gen
-FMUDIR  := $(BUILD)/fmu
-SO      := $(FMUDIR)/binaries/linux64/PIGA.so
-FMU     := $(BUILD)/PIGA.fmu
+PYTHON3  ?= python3
+VENV     := .venv
+PY       := $(VENV)/bin/python
+BUILD    := build
+SRC      := $(CURDIR)/fmu_src
+PLATFORM ?= linux64
+include fmu_src/platform/$(PLATFORM)/platform.mk
 
-SOURCES := $(wildcard fmu_src/*.c)
-HEADERS := $(wildcard fmu_src/*.h)
-# CVODE and its dense solver, linked statically so the FMU is self-contained.
+CFLAGS ?= -O2
+CFLAGS += -std=c11 $(PLATFORM_CFLAGS) -Wall -Wextra -Wpedantic -Wshadow -Werror
+
+# CVODE and its dense solver (Debian libsundials-dev).
 SUNDIALS_LIBS := -lsundials_cvode -lsundials_sunlinsoldense -lsundials_sunmatrixdense \
                  -lsundials_nvecserial
-CFLAGS  ?= -O2
-CFLAGS  += -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Wpedantic -Wshadow -Werror
-LDFLAGS += -shared -Wl,--version-script=fmu_src/exports.map -Wl,--no-undefined \
-           -Wl,--wrap=pow -Wl,--wrap=log
+
+# FMI headers come from the installed fmpy package, not from a vendored copy.
+FMI_HEADERS = $(shell $(PY) -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))")
+
+CORE_SOURCES := $(wildcard $(SRC)/core/*.c)
+CORE_HEADERS := $(wildcard $(SRC)/core/*.h)
+FMI_VERSIONS := fmi2
+
+# The models: folder, modelDescription.xml (the single source of truth of its variables),
+# third-party libraries.
+MODELS          := PIGA BaseMotion
+PIGA_DIR        := $(SRC)/piga
+PIGA_XML        := modelDescription.xml
+PIGA_LIBS       := $(SUNDIALS_LIBS)
+BaseMotion_DIR  := $(SRC)/basemotion
+BaseMotion_XML  := fmu_src/basemotion/modelDescription.xml
+BaseMotion_LIBS :=
+# PIGA's equations of motion alone, for the benchmark's bare CVODE.
+PIGA_DYNAMICS_SOURCES := $(addprefix $(PIGA_DIR)/,model.c servo.c base_rate_hold.c dq_jacobian.c)
 
 .PHONY: all fmu demo test system-deps test-deps venv clean
 
 all: fmu
+
+# --- one FMU: $(1) model, $(2) FMI version ----------------------------------------------------
+# build/gen/M: the variable table generated from the model's modelDescription.xml;
+# build/V/M: the FMU's tree; build/M.fmu for FMI 2.0 (build/V/M.fmu for later versions).
+define fmu_rules
+$(1)_GEN      := $(BUILD)/gen/$(1)
+$(1)_SOURCES  := $(CORE_SOURCES) $(wildcard $(SRC)/$(2)/*.c) $(wildcard $($(1)_DIR)/*.c)
+$(1)_HEADERS  := $(CORE_HEADERS) $(wildcard $(SRC)/$(2)/*.h) $(wildcard $($(1)_DIR)/*.h)
+$(1)_CPPFLAGS  = -I$$(FMI_HEADERS) -I$(CURDIR)/$(BUILD)/gen/$(1) -I$(SRC)/core -I$(SRC)/$(2) \
+                 -I$($(1)_DIR)
+$(1)_TREE     := $(BUILD)/$(2)/$(1)
+$(1)_SO       := $(BUILD)/$(2)/$(1)/binaries/$(PLATFORM)/$(1).$(SHLIB_EXT)
+$(1)_FMU      := $(BUILD)/$(if $(filter fmi2,$(2)),,$(2)/)$(1).fmu
+
+$(BUILD)/gen/$(1)/model_variables.h: $($(1)_XML) scripts/piga_fmu/gen_variables.py
+	$(PYTHON3) scripts/piga_fmu/gen_variables.py $$< $(BUILD)/gen/$(1)
+
+$$($(1)_SO): $$($(1)_SOURCES) $$($(1)_HEADERS) $(PLATFORM_SOURCES) \
+             $(BUILD)/gen/$(1)/model_variables.h $(SRC)/platform/$(PLATFORM)/platform.mk | $(PY)
+	@mkdir -p $$(dir $$@)
+	$(CC) $(CFLAGS) $$($(1)_CPPFLAGS) -o $$@ $$($(1)_SOURCES) $(PLATFORM_SOURCES) \
+	    $(PLATFORM_LDFLAGS) $(if $($(1)_LIBS),$(STATIC_BEGIN) $($(1)_LIBS) $(STATIC_END)) \
+	    $(PLATFORM_LIBS)
+
+$$($(1)_FMU): $$($(1)_SO) $($(1)_XML)
+	@rm -rf $$($(1)_TREE)/sources && mkdir -p $$($(1)_TREE)/sources
+	cp $($(1)_XML) $$($(1)_TREE)/modelDescription.xml
+	cp $$($(1)_SOURCES) $$($(1)_HEADERS) $(PLATFORM_SOURCES) \
+	    $(PLATFORM_FILES) $(BUILD)/gen/$(1)/model_variables.h $$($(1)_TREE)/sources/
+	@mkdir -p $$(dir $$@)
+	rm -f $$@ && cd $$($(1)_TREE) && $(abspath $(PY)) -m zipfile -c $(abspath $$@) \
+	    modelDescription.xml binaries sources
+	@echo "built $$@"
+
+FMUS += $$($(1)_FMU)
+endef
+$(foreach version,$(FMI_VERSIONS),$(foreach model,$(MODELS),\
+    $(eval $(call fmu_rules,$(model),$(version)))))
+
+fmu: system-deps
+	@$(MAKE) --no-print-directory $(FMUS)
+
+# `make -s print-PIGA_SOURCES` and the like: the build's facts for other scripts.
+print-%:
+	@echo $($*)
 
 # --- dependencies --------------------------------------------------------------------------
 # Debian packages; installed only when missing (needs root, as on CI).
@@ -48,56 +114,6 @@ $(PY): requirements.txt
 	@touch $(PY)
 
 venv: $(PY)
-
-# FMI headers come from the installed fmpy package, not from a vendored copy.
-FMI_HEADERS = $(shell $(PY) -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))")
-
-# --- the FMU ---------------------------------------------------------------------------------
-$(GEN)/model_variables.h: modelDescription.xml scripts/piga_fmu/gen_variables.py
-	$(PYTHON3) scripts/piga_fmu/gen_variables.py $< $(GEN)
-
-$(SO): $(SOURCES) $(HEADERS) $(GEN)/model_variables.h fmu_src/exports.map | $(PY)
-	@mkdir -p $(dir $@)
-	gcc $(CFLAGS) -I$(FMI_HEADERS) -I$(GEN) -Ifmu_src -o $@ $(SOURCES) $(LDFLAGS) \
-	    -Wl,-Bstatic $(SUNDIALS_LIBS) -Wl,-Bdynamic -lm
-
-$(FMU): $(SO) modelDescription.xml $(GEN)/model_variables.h
-	@rm -rf $(FMUDIR)/sources && mkdir -p $(FMUDIR)/sources
-	cp modelDescription.xml $(FMUDIR)/
-	cp fmu_src/*.c fmu_src/*.h fmu_src/exports.map $(GEN)/model_variables.h $(FMUDIR)/sources/
-	rm -f $@ && cd $(FMUDIR) && $(abspath $(PY)) -m zipfile -c ../PIGA.fmu \
-	    modelDescription.xml binaries sources
-	@echo "built $@"
-
-
-# --- BaseMotion: a second model behind the same FMI layer ----------------------------------
-BM_SRC  := fmu_src/basemotion
-BM_GEN  := $(BUILD)/gen_basemotion
-BM_DIR  := $(BUILD)/fmu_basemotion
-BM_SO   := $(BM_DIR)/binaries/linux64/BaseMotion.so
-BM_FMU  := $(BUILD)/BaseMotion.fmu
-FMI_LAYER := fmu_src/fmi2_api.c fmu_src/fmu_state.c fmu_src/logging.c fmu_src/glibc_compat.c
-
-$(BM_GEN)/model_variables.h: $(BM_SRC)/modelDescription.xml scripts/piga_fmu/gen_variables.py
-	$(PYTHON3) scripts/piga_fmu/gen_variables.py $< $(BM_GEN)
-
-# -I order: the model's own directory first, so its model_data.h is the one instance.h gets
-$(BM_SO): $(FMI_LAYER) $(HEADERS) $(wildcard $(BM_SRC)/*.c $(BM_SRC)/*.h) \
-          $(BM_GEN)/model_variables.h fmu_src/exports.map | $(PY)
-	@mkdir -p $(dir $@)
-	gcc $(CFLAGS) -I$(FMI_HEADERS) -I$(BM_GEN) -I$(BM_SRC) -Ifmu_src -o $@ $(FMI_LAYER) \
-	    $(wildcard $(BM_SRC)/*.c) $(LDFLAGS) -lm
-
-$(BM_FMU): $(BM_SO) $(BM_SRC)/modelDescription.xml
-	@rm -rf $(BM_DIR)/sources && mkdir -p $(BM_DIR)/sources
-	cp $(BM_SRC)/modelDescription.xml $(BM_DIR)/
-	cp $(FMI_LAYER) fmu_src/instance.h fmu_src/variables.h fmu_src/exports.map \
-	    $(BM_SRC)/*.c $(BM_SRC)/*.h $(BM_GEN)/model_variables.h $(BM_DIR)/sources/
-	rm -f $@ && cd $(BM_DIR) && $(abspath $(PY)) -m zipfile -c ../BaseMotion.fmu \
-	    modelDescription.xml binaries sources
-	@echo "built $@"
-
-fmu: system-deps $(FMU) $(BM_FMU)
 
 # --- main job and tests ----------------------------------------------------------------------
 demo: fmu

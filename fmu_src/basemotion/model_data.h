@@ -1,4 +1,4 @@
-/* BaseMotion's per-instance data for the shared FMI layer (see ../instance.h). */
+/* BaseMotion's per-instance data for the core (see ../core/instance.h). */
 #ifndef BASEMOTION_MODEL_DATA_H
 #define BASEMOTION_MODEL_DATA_H
 

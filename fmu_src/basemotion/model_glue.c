@@ -1,4 +1,4 @@
-/* BaseMotion behind the shared FMI layer: parameters from the variable table, profile values
+/* BaseMotion behind the core: parameters from the variable table, profile values
  * into the outputs. There is nothing to integrate: every output is a closed-form function of
  * time, evaluated at the communication points. */
 #include <string.h>
@@ -58,24 +58,24 @@ void model_refresh(Instance *inst)
     }
 }
 
-fmi2Status model_exit_initialization(Instance *inst)
+Status model_exit_initialization(Instance *inst)
 {
     char msg[256];
     load_parameters(inst);
     if (basemotion_check(&inst->model.params, msg, sizeof msg) != 0) {
-        log_error(inst, "fmi2ExitInitializationMode: %s", msg);
-        return fmi2Error;
+        log_error(inst, "%s: %s", inst->call, msg);
+        return STATUS_ERROR;
     }
     update_outputs(inst);
-    return fmi2OK;
+    return STATUS_OK;
 }
 
-fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
+Status model_do_step(Instance *inst, double t_end, double *reached)
 {
     inst->time = t_end;
     *reached = t_end;
     update_outputs(inst);
-    return fmi2OK;
+    return STATUS_OK;
 }
 
 void model_snapshot_taken(Instance *inst)

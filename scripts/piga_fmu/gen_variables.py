@@ -50,6 +50,12 @@ def bound(type_el, declared, name):
     return repr(float(text))
 
 
+def state_magic(identifier):
+    """The first four bytes of the model identifier as a little-endian word: FMU states of
+    one model are refused by another by their first word."""
+    return int.from_bytes(identifier.encode("ascii")[:4].ljust(4, b"\0"), "little")
+
+
 def main(xml_path, out_dir):
     root = ET.parse(xml_path).getroot()
     simple_types = {st.get("name"): next(iter(st)) for st in root.iter("SimpleType")}
@@ -82,6 +88,8 @@ def main(xml_path, out_dir):
         "",
         f'#define MODEL_GUID "{guid}"',
         f'#define MODEL_IDENTIFIER "{identifier}"',
+        f"#define MODEL_STATE_MAGIC 0x{state_magic(identifier):08x}u  /* FMU states: "
+        f"{identifier[:4]!r} */",
         f"#define MODEL_N_VR {n_vr}",
         f"#define MODEL_N_VARIABLES {len(rows)}",
         "",

@@ -1,4 +1,4 @@
-/* PIGA's per-instance data for the shared FMI layer (see instance.h). */
+/* PIGA's per-instance data for the core (see ../core/instance.h). */
 #ifndef PIGA_MODEL_DATA_H
 #define PIGA_MODEL_DATA_H
 

@@ -1,10 +1,11 @@
-/* The PIGA model behind the FMI layer: parameters and inputs from the variable table into
+/* The PIGA model behind the core: parameters and inputs from the variable table into
  * the model, model state into the outputs, the base motion of a communication step, the
  * encoder, and the right-hand side CVODE integrates. */
 #include <math.h>
 #include <string.h>
 
 #include "instance.h"
+#include "base_rate_hold.h"
 #include "servo.h"
 #include "solver.h"
 
@@ -27,8 +28,8 @@ static void instance_load_parameters(Instance *inst)
     p->I_X2 = r[VR_I_X2]; p->I_Y2 = r[VR_I_Y2]; p->I_Z2 = r[VR_I_Z2];
     p->J_X2Y2 = r[VR_J_X2Y2]; p->J_X2Z2 = r[VR_J_X2Z2]; p->J_Y2Z2 = r[VR_J_Y2Z2];
     p->M_X1R = r[VR_M_X1R]; p->M_Y2R = r[VR_M_Y2R];
-    p->servo_on = inst->boolean[VR_servo_on] != fmi2False;
-    p->estimate_domega = inst->boolean[VR_estimate_domega] != fmi2False;
+    p->servo_on = inst->boolean[VR_servo_on] != 0;
+    p->estimate_domega = inst->boolean[VR_estimate_domega] != 0;
     p->servo_kp = r[VR_servo_kp]; p->servo_ki = r[VR_servo_ki]; p->servo_kd = r[VR_servo_kd];
     p->servo_tau = r[VR_servo_tau]; p->c_Y2 = r[VR_c_Y2];
     p->counts_per_rev = inst->integer[VR_counts_per_rev];
@@ -64,27 +65,20 @@ static void instance_encoder_reading(Instance *inst, int first, int draw)
         ? counts * (6.283185307179586 / p->counts_per_rev) * p->H / (p->m * p->l) : 0.0;
 }
 
-/* The angular acceleration samples of the step starting at t: the domega_* inputs, or with
- * estimate_domega the derivative at t of the parabola through the last three omega_*
- * samples (the secant of the last two after the first step, 0 at the start). */
-static void instance_domega_samples(const Instance *inst, double t, double domega[3])
+/* The base-motion samples at t: the inputs, with domega from the omega samples where
+ * estimate_domega asks for it. */
+static void instance_motion_samples(const Instance *inst, double t, double a[3],
+                                    double omega[3], double domega[3])
 {
     const double *r = inst->real;
-    const ModelData *m = &inst->model;
-    const BaseMotion *u = &m->motion;
-    const double h1 = t - u->t_k, h2 = u->previous_span;
     for (int i = 0; i < 3; i++) {
-        if (!m->params.estimate_domega)
-            domega[i] = r[DOMEGA_VR[i]];
-        else if (!m->motion_started || !(h1 > 0.0))
-            domega[i] = 0.0;
-        else if (!(h2 > 0.0))
-            domega[i] = (r[OMEGA_VR[i]] - u->omega_k[i]) / h1;
-        else
-            domega[i] = r[OMEGA_VR[i]] * (2.0 * h1 + h2) / (h1 * (h1 + h2))
-                      - u->omega_k[i] * (h1 + h2) / (h1 * h2)
-                      + u->omega_before[i] * h1 / (h2 * (h1 + h2));
+        a[i] = r[A_VR[i]];
+        omega[i] = r[OMEGA_VR[i]];
+        domega[i] = r[DOMEGA_VR[i]];
     }
+    if (inst->model.params.estimate_domega)
+        base_rate_hold_estimate_domega(&inst->model.motion, inst->model.motion_started, t,
+                                       omega, domega);
 }
 
 /* a_comp: the compensated specific force if already known (instance_state_from_solver). */
@@ -113,11 +107,7 @@ static void instance_update_outputs(Instance *inst, const double *a_comp)
         piga_base_rate(u, inst->time, omega, domega);
         memcpy(a, u->a, sizeof a);
     } else {
-        instance_domega_samples(inst, inst->time, domega);
-        for (int i = 0; i < 3; i++) {
-            omega[i] = inst->real[OMEGA_VR[i]];
-            a[i] = inst->real[A_VR[i]];
-        }
+        instance_motion_samples(inst, inst->time, a, omega, domega);
     }
     inst->real[VR_a_comp] = piga_compensated_specific_force(&inst->model.params, x, omega,
                                                             domega, a);
@@ -146,7 +136,7 @@ static int instance_set_tolerances(Instance *inst)
     return solver_set_weights(inst->res.solver, instance_error_weights);
 }
 
-/* CVODE explains its failures before fmi2DoStep returns fmi2Discard. */
+/* CVODE explains its failures before the step returns STATUS_DISCARD. */
 static void instance_solver_message(void *user, int is_warning, const char *function,
                                     const char *message)
 {
@@ -178,33 +168,8 @@ static int instance_change_needs_restart(Instance *inst, const BaseMotion *befor
     return !(sum / PIGA_NX <= 1.0);
 }
 
-/* Whether the inputs are the previous step's constant base motion, unchanged. */
-static int instance_motion_held(const BaseMotion *u, const double *r, const double domega[3])
-{
-    for (int i = 0; i < 3; i++)
-        if (domega[i] != 0.0 || u->domega[i] != 0.0 || u->curvature[i] != 0.0
-            || u->jerk[i] != 0.0 || u->slope_rate[i] != 0.0
-            || u->blend[i] != 0.0 || u->blend_slope[i] != 0.0 || r[A_VR[i]] != u->a[i]
-            || r[OMEGA_VR[i]] != u->omega_k[i])
-            return 0;
-    return 1;
-}
-
-/* Inputs of the step [t, t_end], and whether CVODE must stop or restart for them.
- *
- * The base rate of a step is the first-order hold of the omega_* and domega_* samples. Where
- * the samples of two steps agree with a smooth signal (the trapezoidal rule holds to a
- * quarter of the slope change), the hold also gets the curvature the slope change shows,
- * and where two successive steps did, the jerk.
- * Where the previous step's hold ended elsewhere, there are two cases:
- *  - a master sampling a smooth rate leaves a value mismatch below the step times the slope
- *    mismatch plus the slope change (O(h^2 omega'') for the bare first-order hold, O(h^4)
- *    with curvature and jerk, against O(h omega'') for the slope change). Value and slope
- *    mismatch are blended out over the step by a cubic Hermite, so the rate stays
- *    continuously differentiable: CVODE then needs no restart, and few steps for the seams;
- *  - a larger mismatch is a rate jump, i.e. an angular-acceleration impulse. The integrated
- *    momenta are continuous through it, so the jump needs no change of state; the gimbal
- *    rates follow from the same momenta at the new rate.
+/* Inputs of the step [t, t_end] (the base-rate hold, base_rate_hold.c), and whether CVODE
+ * must stop or restart for them.
  *
  * Any change of the inputs changes the right-hand side from t on. If CVODE has stepped past t
  * with the old inputs, or the change is beyond what its error control absorbs, it restarts at
@@ -213,87 +178,27 @@ static int instance_motion_held(const BaseMotion *u, const double *r, const doub
  * constant domega_*) need neither. */
 static void instance_load_motion(Instance *inst, double t, double t_end)
 {
-    const double *r = inst->real;
     ModelData *m = &inst->model;
     BaseMotion *u = &m->motion;
-    double domega_new[3];
-    instance_domega_samples(inst, t, domega_new);
+    double a[3], omega[3], domega[3];
+    instance_motion_samples(inst, t, a, omega, domega);
     if (m->motion_started && m->params.pickoff_noise <= 0.0
-        && instance_motion_held(u, r, domega_new)) {
-        memcpy(u->omega_before, u->omega_k, sizeof u->omega_before);
-        u->previous_span = t - u->t_k;  /* the same constant inputs: the fast path */
-        u->t_k = t;
-        u->blend_span = t_end - t;
+        && base_rate_hold_unchanged(u, a, omega, domega)) {
+        base_rate_hold_continue(u, t, t_end);  /* the same constant inputs: the fast path */
         m->inputs_varying = 0;
         return;
     }
     const BaseMotion before = *u;
-    const double omega_new[3] = {r[OMEGA_VR[0]], r[OMEGA_VR[1]], r[OMEGA_VR[2]]};
-    const double a_new[3] = {r[A_VR[0]], r[A_VR[1]], r[A_VR[2]]};
-    const double h_prev = t - u->t_k;
-    double omega_end[3], slope_end[3], mismatch[3], slope_mismatch[3], curvature[3];
-    double slope_rate[3], jerk[3];
-    piga_base_rate(u, t, omega_end, slope_end);
-    int changed = 0, smooth = 1, a_changed = 0;
-    for (int i = 0; i < 3; i++) {
-        /* a master sampling omega(t) = w0 + dw t differs from the hold by rounding only */
-        mismatch[i] = omega_end[i] - omega_new[i];
-        if (fabs(mismatch[i]) <= 1e-14 * fmax(1.0, fabs(omega_end[i])))
-            mismatch[i] = 0.0;
-        slope_mismatch[i] = slope_end[i] - domega_new[i];
-        if (fabs(slope_mismatch[i]) <= 1e-14 * fmax(1.0, fabs(slope_end[i])))
-            slope_mismatch[i] = 0.0;
-        const double slope_change = domega_new[i] - u->domega[i];
-        /* (either bound alone fails where its quantity crosses zero) */
-        smooth &= fabs(mismatch[i]) <= (fabs(slope_mismatch[i]) + fabs(slope_change)) * h_prev;
-        const double trapezoid = omega_new[i] - u->omega_k[i]
-                               - 0.5 * h_prev * (u->domega[i] + domega_new[i]);
-        slope_rate[i] = m->motion_started && h_prev > 0.0
-                            && fabs(trapezoid) <= 0.25 * fabs(slope_change) * h_prev
-                        ? slope_change / h_prev : 0.0;
-        /* The jerk from two successive slope rates; each belongs to the middle of its step,
-         * and a backward difference is the curvature half a step back. A kink inside a
-         * short step also looks like a large slope rate: harmless over a step like it, not
-         * over a far longer one. So over more than twice the step it was measured on, a
-         * slope rate is used only where it agrees with the one before to half its size. */
-        const double change = slope_rate[i] - u->slope_rate[i];
-        const int reach = t_end - t <= 2.0 * h_prev
-                        || (u->slope_rate[i] != 0.0
-                            && fabs(change)
-                               <= 0.5 * fmax(fabs(slope_rate[i]), fabs(u->slope_rate[i])));
-        jerk[i] = reach && slope_rate[i] != 0.0 && u->slope_rate[i] != 0.0
-                          && u->previous_span > 0.0
-                  ? change / (0.5 * (h_prev + u->previous_span)) : 0.0;
-        curvature[i] = reach ? slope_rate[i] + 0.5 * jerk[i] * h_prev : 0.0;
-        a_changed |= a_new[i] != u->a[i];
-        changed |= mismatch[i] != 0.0 || slope_mismatch[i] != 0.0
-                 || curvature[i] != u->curvature[i] || jerk[i] != u->jerk[i] || a_changed;
-    }
-    for (int i = 0; i < 3; i++) {
-        u->a[i] = a_new[i];
-        u->omega_before[i] = u->omega_k[i];
-        u->omega_k[i] = omega_new[i];
-        u->domega[i] = domega_new[i];
-        u->curvature[i] = curvature[i];
-        u->jerk[i] = jerk[i];
-        u->slope_rate[i] = slope_rate[i];
-        u->blend[i] = smooth ? mismatch[i] : 0.0;
-        /* where the value carries on exactly, a slope mismatch is a corner of the signal
-         * itself (a ramp starting at a communication point): kept, not smoothed */
-        u->blend_slope[i] = smooth && mismatch[i] != 0.0 ? slope_mismatch[i] : 0.0;
-    }
-    u->blend_span = t_end - t;
-    u->previous_span = h_prev;
+    const HoldChange hold = base_rate_hold_next(u, m->motion_started, t, t_end, a, omega,
+                                                domega);
+    int changed = hold.changed;
     if (m->params.pickoff_noise > 0.0) {  /* a new sample held over this step */
         u->pickoff_noise = m->params.pickoff_noise * noise_normal(&m->noise);
         changed = 1;
     }
-    u->t_k = t;
     if (!m->motion_started) {
         /* the start state's rates are relative to the base rate at the start */
-        memset(u->blend, 0, sizeof u->blend);
-        memset(u->blend_slope, 0, sizeof u->blend_slope);
-        piga_momenta(&m->params, m->x, omega_new, m->z);
+        piga_momenta(&m->params, m->x, omega, m->z);
         m->solver_restart = 1;
         m->motion_started = 1;
         changed = 0;  /* nothing to compare with yet */
@@ -301,7 +206,8 @@ static void instance_load_motion(Instance *inst, double t, double t_end)
         /* The right-hand side depends on the base rate, not on its derivative: where the
          * rate carries on (blended, or an exact corner) with the same specific force and no
          * new noise sample, it is continuous at t, and only a step past t needs a restart. */
-        const int rhs_continuous = smooth && !a_changed && m->params.pickoff_noise <= 0.0;
+        const int rhs_continuous = hold.smooth && !hold.a_changed
+                                && m->params.pickoff_noise <= 0.0;
         if (solver_stepped_past(inst->res.solver, t)
             || (!rhs_continuous && instance_change_needs_restart(inst, &before, t)))
             m->solver_restart = 1;
@@ -320,7 +226,7 @@ static int instance_state_from_solver(Instance *inst, double *a_comp)
                         a_comp);
 }
 
-/* --- hooks of the shared FMI layer (instance.h) ----------------------------------------- */
+/* --- hooks of the core (instance.h) ----------------------------------------- */
 
 int model_create(Instance *inst)
 {
@@ -358,76 +264,75 @@ void model_refresh(Instance *inst)
         instance_update_outputs(inst, NULL);
 }
 
-fmi2Status model_exit_initialization(Instance *inst)
+Status model_exit_initialization(Instance *inst)
 {
     char msg[512];
     int warned = 0;
     PigaParameters *p = &inst->model.params;
     instance_load_parameters(inst);
     if (piga_check_parameters(p, msg, sizeof msg, &warned) != 0) {
-        log_error(inst, "fmi2ExitInitializationMode: %s", msg);
-        return fmi2Error;
+        log_error(inst, "%s: %s", inst->call, msg);
+        return STATUS_ERROR;
     }
     if (warned)
-        log_warning(inst, "fmi2ExitInitializationMode: %s", msg);
+        log_warning(inst, "%s: %s", inst->call, msg);
     if (p->servo_on && !servo_linear_loop_stable(p)) {
-        log_warning(inst, "fmi2ExitInitializationMode: the servo loop with these gains and "
-                    "c_Y2 = %g is unstable about beta = 0 (Routh-Hurwitz on the linearised "
-                    "loop, docs/servo.md); expect beta to diverge", p->c_Y2);
+        log_warning(inst, "%s: the servo loop with these gains and c_Y2 = %g is unstable about "
+                    "beta = 0 (Routh-Hurwitz on the linearised loop, docs/servo.md); expect "
+                    "beta to diverge", inst->call, p->c_Y2);
         warned = 1;
     }
     instance_start_state(inst);
     const int flag = instance_set_tolerances(inst);
     if (flag != 0) {
-        log_error(inst, "fmi2ExitInitializationMode: CVODE tolerances refused (%s)",
-                  solver_flag_name(flag));
-        return fmi2Error;
+        log_error(inst, "%s: CVODE tolerances refused (%s)", inst->call, solver_flag_name(flag));
+        return STATUS_ERROR;
     }
     inst->model.solver_restart = 1;
     inst->model.motion_started = 0;  /* the base rate at the start is the initial condition */
     noise_seed(&inst->model.noise, p->noise_seed);
     instance_encoder_reading(inst, 1, 1);
     instance_update_outputs(inst, NULL);
-    return warned ? fmi2Warning : fmi2OK;
+    return warned ? STATUS_WARNING : STATUS_OK;
 }
 
-fmi2Status model_do_step(Instance *inst, double t_end, double *reached)
+Status model_do_step(Instance *inst, double t_end, double *reached)
 {
     ModelData *m = &inst->model;
     instance_load_motion(inst, inst->time, t_end);
     if (m->solver_restart) {
         const int flag = solver_reinit(inst->res.solver, inst->time, m->z);
         if (flag != 0) {
-            log_error(inst, "fmi2DoStep: CVodeReInit failed (%s)", solver_flag_name(flag));
-            return fmi2Error;
+            log_error(inst, "%s: CVodeReInit failed (%s)", inst->call, solver_flag_name(flag));
+            return STATUS_ERROR;
         }
-        log_event(inst, "fmi2DoStep: solver restarted at t = %.17g", inst->time);
+        log_event(inst, "%s: solver restarted at t = %.17g", inst->call, inst->time);
         m->solver_restart = 0;
     }
     const int flag = solver_advance(inst->res.solver, t_end, m->inputs_varying, m->z, reached);
     inst->time = flag != 0 ? *reached : t_end;  /* outputs belong to the time reached */
     double a_comp;
     if (instance_state_from_solver(inst, &a_comp) != 0) {
-        log_error(inst, "fmi2DoStep: singular mass matrix at t = %.17g", inst->time);
-        return fmi2Error;
+        log_error(inst, "%s: singular mass matrix at t = %.17g", inst->call, inst->time);
+        return STATUS_ERROR;
     }
     instance_encoder_reading(inst, 0, 1);
     instance_update_outputs(inst, &a_comp);
     if (flag != 0) {
-        log_discard(inst, "fmi2DoStep: CVODE stopped at t = %.17g before %.17g (%s)",
+        log_discard(inst, "%s: CVODE stopped at t = %.17g before %.17g (%s)", inst->call,
                     *reached, t_end, solver_flag_name(flag));
         m->solver_restart = 1;
-        return fmi2Discard;
+        return STATUS_DISCARD;
     }
     /* With the servo on, beta that far from the null means the loop has lost the gimbal (an
      * unstable design): say so now rather than let CVODE grind through a whirling gimbal. */
     if (m->params.servo_on && fabs(m->x[X_BETA]) > SERVO_LOST_BETA) {
-        log_discard(inst, "fmi2DoStep: the servo lost the inner gimbal: |beta| = %g rad > %g "
-                    "at t = %.17g (check the servo gains, docs/servo.md)", fabs(m->x[X_BETA]),
+        log_discard(inst, "%s: the servo lost the inner gimbal: |beta| = %g rad > %g at t = %.17g "
+                    "(check the servo gains, docs/servo.md)", inst->call, fabs(m->x[X_BETA]),
                     SERVO_LOST_BETA, t_end);
-        return fmi2Discard;
+        return STATUS_DISCARD;
     }
-    return fmi2OK;
+    return STATUS_OK;
 }
 
 /* A snapshot restarts CVODE in the original too, so a restored copy continues bit-identically. */
@@ -443,13 +348,12 @@ int model_restored(Instance *inst)
         char msg[512];
         int warned = 0;
         if (piga_check_parameters(&inst->model.params, msg, sizeof msg, &warned) != 0) {
-            log_error(inst, "fmi2SetFMUstate: the state's parameters are invalid: %s", msg);
+            log_error(inst, "%s: the state's parameters are invalid: %s", inst->call, msg);
             return -1;
         }
         const int flag = instance_set_tolerances(inst);
         if (flag != 0) {
-            log_error(inst, "fmi2SetFMUstate: CVODE tolerances refused (%s)",
-                      solver_flag_name(flag));
+            log_error(inst, "%s: CVODE tolerances refused (%s)", inst->call, solver_flag_name(flag));
             return -1;
         }
         instance_update_outputs(inst, NULL);

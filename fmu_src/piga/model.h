@@ -6,6 +6,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "base_rate_hold.h"
+
 /* Model state: gimbal angles and rates relative to the base, then the servo compensator's two
  * states. The integrated state z has the generalized momenta in place of the rates
  * (model.c); the other entries are the same. */
@@ -24,35 +26,6 @@ typedef struct {
     double pickoff_noise, encoder_noise;  /* standard deviations: rad, counts */
     int noise_seed;
 } PigaParameters;
-
-/* Inputs over one communication step starting at t_k, in base-frame components: specific
- * force held constant, the pickoff noise sample held over the step, and the angular rate
- *
- *   omega(t) = omega_k + domega s + curvature s^2 / 2 + jerk s^3 / 6 + c(s),   s = t - t_k,
- *
- * the first-order hold of the sampled rate and its derivative, with a curvature and a jerk
- * where the samples show a smooth signal, and a correction c that starts with the value and slope
- * mismatch of the previous step's hold (blend, blend_slope) and fades out over blend_span
- * (a cubic Hermite, zero from blend_span on). Set up in model_glue.c, so that a smooth
- * sampled rate gives a continuously differentiable hold. */
-typedef struct {
-    double a[3];
-    double omega_k[3];
-    double domega[3];
-    double curvature[3];
-    double jerk[3];
-    double slope_rate[3];  /* the last backward difference of domega, for the next jerk */
-    double previous_span;  /* the length of the step before this one */
-    double omega_before[3];  /* the omega_* sample before omega_k (estimate_domega) */
-    double blend[3];
-    double blend_slope[3];
-    double blend_span;
-    double t_k;
-    double pickoff_noise;  /* rad, added to beta in the servo's input */
-} BaseMotion;
-
-/* The base rate of the hold u at time t, and its derivative. */
-void piga_base_rate(const BaseMotion *u, double t, double omega0[3], double domega0[3]);
 
 /* Time derivative of the integrated state z at time t. Returns 0, or -1 if the mass matrix
  * is singular (cannot happen for parameters that pass piga_check_parameters). */

@@ -1,4 +1,4 @@
-/* FMU states: a snapshot of everything that determines the future of an instance, kept in
+/* FMU states (core.h): a snapshot of everything that determines the future of an instance, kept in
  * the same fixed layout in memory and when serialized (no pointers, a versioned header and a
  * checksum, so a truncated, corrupted or foreign blob is recognised and refused).
  *
@@ -8,9 +8,11 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "instance.h"
+#include "core.h"
 
-#define SNAPSHOT_MAGIC 0x41474950u  /* "PIGA" little-endian */
+/* The model identifier's first four bytes, little-endian ("PIGA" 0x41474950): a state of
+ * another model is refused by its magic already. */
+#define SNAPSHOT_MAGIC MODEL_STATE_MAGIC
 #define SNAPSHOT_VERSION 5u
 
 typedef struct {
@@ -43,11 +45,6 @@ static uint64_t fnv1a(const void *data, size_t n)
 static uint64_t payload_checksum(const Snapshot *s)
 {
     return fnv1a((const unsigned char *)s + sizeof s->header, sizeof *s - sizeof s->header);
-}
-
-static int refused(Instance *inst, const char *function)
-{
-    return instance_call_refused(inst, function, MASK_FMUstate);
 }
 
 static void capture(Instance *inst, Snapshot *s)
@@ -87,7 +84,7 @@ static const char *check(const Snapshot *s, size_t size)
     if (size < sizeof(SnapshotHeader))
         return "shorter than its header";
     if (s->header.magic != SNAPSHOT_MAGIC)
-        return "not a PIGA FMU state";
+        return "not a " MODEL_IDENTIFIER " FMU state";
     if (s->header.version != SNAPSHOT_VERSION)
         return "written by another version of this FMU";
     if (s->header.size != sizeof *s || size != sizeof *s)
@@ -111,125 +108,99 @@ static void restore(Instance *inst, const Snapshot *s)
     inst->rtol = s->rtol;
     memcpy(inst->real, s->real, sizeof s->real);
     for (int i = 0; i < MODEL_N_VR; i++) {
-        inst->boolean[i] = s->boolean[i] ? fmi2True : fmi2False;
+        inst->boolean[i] = s->boolean[i] != 0;
         inst->integer[i] = s->integer[i];
     }
 }
 
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+Status instance_get_fmu_state(Instance *inst, void **state)
 {
-    Instance *inst = c;
-    if (refused(inst, "fmi2GetFMUstate"))
-        return fmi2Error;
-    if (!FMUstate) {
-        log_error(inst, "fmi2GetFMUstate: argument FMUstate is NULL");
-        return fmi2Error;
-    }
-    Snapshot *s = *FMUstate;
+    if (instance_null_argument(inst, inst->call, "FMUstate", state))
+        return STATUS_ERROR;
+    Snapshot *s = *state;
     if (!s) {
-        s = inst->cb.allocateMemory(1, sizeof *s);
+        s = inst->host.allocate(inst->host.env, 1, sizeof *s);
         if (!s) {
-            log_error(inst, "fmi2GetFMUstate: out of memory");
-            return fmi2Error;
+            log_error(inst, "%s: out of memory", inst->call);
+            return STATUS_ERROR;
         }
     } else if (check(s, sizeof *s)) {
-        log_error(inst, "fmi2GetFMUstate: *FMUstate is neither NULL nor a state of this FMU");
-        return fmi2Error;
+        log_error(inst, "%s: *FMUstate is neither NULL nor a state of this FMU", inst->call);
+        return STATUS_ERROR;
     }
     capture(inst, s);
-    *FMUstate = s;
-    return fmi2OK;
+    *state = s;
+    return STATUS_OK;
 }
 
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
+Status instance_set_fmu_state(Instance *inst, const void *state)
 {
-    Instance *inst = c;
-    if (refused(inst, "fmi2SetFMUstate"))
-        return fmi2Error;
-    const char *why = FMUstate ? check(FMUstate, sizeof(Snapshot)) : "NULL";
+    const char *why = state ? check(state, sizeof(Snapshot)) : "NULL";
     if (why) {
-        log_error(inst, "fmi2SetFMUstate: refused: FMU state %s", why);
-        return fmi2Error;
+        log_error(inst, "%s: refused: FMU state %s", inst->call, why);
+        return STATUS_ERROR;
     }
-    restore(inst, FMUstate);
+    restore(inst, state);
     if (model_restored(inst) != 0) {
         inst->state = ST_ERROR;
-        return fmi2Error;
+        return STATUS_ERROR;
     }
-    log_event(inst, "fmi2SetFMUstate: restored t = %.17g", inst->time);
-    return fmi2OK;
+    log_event(inst, "%s: restored t = %.17g", inst->call, inst->time);
+    return STATUS_OK;
 }
 
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
+void instance_free_fmu_state(Instance *inst, void **state)
 {
-    Instance *inst = c;
-    if (refused(inst, "fmi2FreeFMUstate"))
-        return fmi2Error;
-    if (!FMUstate || !*FMUstate)
-        return fmi2OK;  /* nothing to free */
-    inst->cb.freeMemory(*FMUstate);
-    *FMUstate = NULL;
-    return fmi2OK;
+    if (!state || !*state)
+        return;  /* nothing to free */
+    inst->host.release(inst->host.env, *state);
+    *state = NULL;
 }
 
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
+size_t instance_fmu_state_size(void)
 {
-    Instance *inst = c;
-    if (refused(inst, "fmi2SerializedFMUstateSize"))
-        return fmi2Error;
-    if (!FMUstate || !size) {
-        log_error(inst, "fmi2SerializedFMUstateSize: NULL argument");
-        return fmi2Error;
+    return sizeof(Snapshot);
+}
+
+Status instance_serialize_fmu_state(Instance *inst, const void *state, void *bytes,
+                                    size_t size)
+{
+    const char *why = state ? check(state, sizeof(Snapshot)) : "NULL";
+    if (why || !bytes || size < sizeof(Snapshot)) {
+        log_error(inst, "%s: refused: %s", inst->call,
+                  why ? why : "buffer NULL or smaller than the serialized state size");
+        return STATUS_ERROR;
     }
-    *size = sizeof(Snapshot);
-    return fmi2OK;
+    memcpy(bytes, state, sizeof(Snapshot));
+    return STATUS_OK;
 }
 
-fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate,
-                                 fmi2Byte serializedState[], size_t size)
+Status instance_deserialize_fmu_state(Instance *inst, const void *bytes, size_t size,
+                                      void **state)
 {
-    Instance *inst = c;
-    if (refused(inst, "fmi2SerializeFMUstate"))
-        return fmi2Error;
-    const char *why = FMUstate ? check(FMUstate, sizeof(Snapshot)) : "NULL";
-    if (why || !serializedState || size < sizeof(Snapshot)) {
-        log_error(inst, "fmi2SerializeFMUstate: refused: %s",
-                  why ? why : "buffer NULL or smaller than fmi2SerializedFMUstateSize");
-        return fmi2Error;
-    }
-    memcpy(serializedState, FMUstate, sizeof(Snapshot));
-    return fmi2OK;
-}
-
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[],
-                                   size_t size, fmi2FMUstate *FMUstate)
-{
-    Instance *inst = c;
-    if (refused(inst, "fmi2DeSerializeFMUstate"))
-        return fmi2Error;
-    if (!serializedState || !FMUstate) {
-        log_error(inst, "fmi2DeSerializeFMUstate: NULL argument");
-        return fmi2Error;
+    if (!bytes || !state) {
+        log_error(inst, "%s: NULL argument", inst->call);
+        return STATUS_ERROR;
     }
     /* Copy first: the caller's bytes need not be aligned for the snapshot's doubles. */
-    Snapshot *s = inst->cb.allocateMemory(1, sizeof *s);
+    Snapshot *s = inst->host.allocate(inst->host.env, 1, sizeof *s);
     if (!s) {
-        log_error(inst, "fmi2DeSerializeFMUstate: out of memory");
-        return fmi2Error;
+        log_error(inst, "%s: out of memory", inst->call);
+        return STATUS_ERROR;
     }
     memset(s, 0, sizeof *s);
-    memcpy(s, serializedState, size < sizeof *s ? size : sizeof *s);
+    memcpy(s, bytes, size < sizeof *s ? size : sizeof *s);
     const char *why = check(s, size);
     if (why) {
-        inst->cb.freeMemory(s);
-        log_error(inst, "fmi2DeSerializeFMUstate: refused: serialized state %s", why);
-        return fmi2Error;
+        inst->host.release(inst->host.env, s);
+        log_error(inst, "%s: refused: serialized state %s", inst->call, why);
+        return STATUS_ERROR;
     }
-    if (*FMUstate) {
-        memcpy(*FMUstate, s, sizeof *s);  /* reuse the caller's state object */
-        inst->cb.freeMemory(s);
+    if (*state) {
+        memcpy(*state, s, sizeof *s);  /* reuse the caller's state object */
+        inst->host.release(inst->host.env, s);
     } else {
-        *FMUstate = s;
+        *state = s;
     }
-    return fmi2OK;
+    return STATUS_OK;
 }

@@ -120,27 +120,6 @@ static double momentum_beta(const Bodies *b)
     return b->h2[1];
 }
 
-void piga_base_rate(const BaseMotion *u, double t, double omega0[3], double domega0[3])
-{
-    const double s = t - u->t_k;
-    double h00 = 0.0, h10 = 0.0, dh00 = 0.0, dh10 = 0.0;  /* cubic Hermite basis on the span */
-    if (u->blend_span > 0.0 && s < u->blend_span) {
-        const double h = u->blend_span, r = s / h;
-        h00 = (2.0 * r - 3.0) * r * r + 1.0;
-        h10 = ((r - 2.0) * r + 1.0) * s;
-        dh00 = 6.0 * (r - 1.0) * r / h;
-        dh10 = (3.0 * r - 4.0) * r + 1.0;
-    }
-    for (int i = 0; i < 3; i++) {
-        omega0[i] = u->omega_k[i]
-                  + (u->domega[i] + (0.5 * u->curvature[i] + u->jerk[i] * s / 6.0) * s) * s
-                  + u->blend[i] * h00 + u->blend_slope[i] * h10;
-        if (domega0)
-            domega0[i] = u->domega[i] + (u->curvature[i] + 0.5 * u->jerk[i] * s) * s
-                       + u->blend[i] * dh00 + u->blend_slope[i] * dh10;
-    }
-}
-
 /* Gimbal rates from the momenta: M (alpha_dot, beta_dot) = p - p(rates 0), with b the bodies
  * at rest. Returns 0, or -1 for a singular mass matrix. */
 static int rates_from_momenta(const Bodies *b, const double z[PIGA_NX], double rates[2])

@@ -12,7 +12,7 @@
 #include "solver.h"
 
 /* Per communication step; a step that needs more has met a problem the user must see. */
-#define MAX_INTERNAL_STEPS 100000  /* bounds one fmi2DoStep to about 0.2 s */
+#define MAX_INTERNAL_STEPS 100000  /* bounds one communication step to about 0.2 s */
 
 struct Solver {
     int n;
@@ -79,7 +79,7 @@ static void cvode_error(int code, const char *module, const char *function, char
 
 /* CVODE's first step after CVodeInit allocates (cvLsInitialize clones the Jacobian matrix
  * for its saved copy); later re-initialisations reuse that. One step of y' = 0 here does it
- * at instantiation, so that no fmi2DoStep allocates. */
+ * at instantiation, so that no communication step allocates. */
 static int warm_up(Solver *s)
 {
     s->warming_up = 1;

@@ -1,8 +1,9 @@
+/* Log categories and messages: formatted here, handed to the host's logger finished. */
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
-#include "instance.h"
+#include "core.h"
 
 static const struct { const char *name; LogCategory bit; } CATEGORIES[] = {
     {"logStatusError", LOG_ERROR},
@@ -30,24 +31,15 @@ static const char *category_name(LogCategory bit)
     return "logAll";
 }
 
-/* Messages reach the logger pre-formatted; the logger treats its message argument as a
- * printf format, so every '%' in the text is doubled. */
-void log_message(Instance *inst, fmi2Status status, LogCategory category, const char *fmt, ...)
+void log_message(Instance *inst, Status status, LogCategory category, const char *fmt, ...)
 {
-    if (!inst || !inst->cb.logger || !(inst->log_enabled & category))
+    if (!inst || !inst->host.log || !(inst->log_enabled & category))
         return;
-    char text[1024], escaped[2 * sizeof text];
+    char text[1024];
     va_list args;
     va_start(args, fmt);
     vsnprintf(text, sizeof text, fmt, args);
     va_end(args);
-    size_t j = 0;
-    for (size_t i = 0; text[i] && j + 2 < sizeof escaped; i++) {
-        if (text[i] == '%')
-            escaped[j++] = '%';
-        escaped[j++] = text[i];
-    }
-    escaped[j] = '\0';
-    inst->cb.logger(inst->cb.componentEnvironment, inst->name ? inst->name : "PIGA", status,
-                    category_name(category), escaped);
+    inst->host.log(inst->host.env, inst->name ? inst->name : MODEL_IDENTIFIER, status,
+                   category_name(category), text);
 }

@@ -1,0 +1,68 @@
+/* What an FMI adapter (fmi2/, later fmi3/) calls: the version-neutral work of each API call.
+ * The adapter checks the call against its standard's state machine first; the core then
+ * checks the arguments, logs what it refuses under the adapter's function name `call`,
+ * and leaves the instance as it was when it refuses. */
+#ifndef FMU_CORE_H
+#define FMU_CORE_H
+
+#include "instance.h"
+
+#define DEFAULT_RELATIVE_TOLERANCE 1e-8
+
+/* Logged unless switched off by name: without them a refused call would be unexplained. */
+#define LOG_STATUS_CATEGORIES (LOG_ERROR | LOG_WARNING | LOG_DISCARD)
+
+/* The bit of a log category's name (logging.c), 0 if unknown. */
+unsigned log_category_from_name(const char *name);
+
+/* The standard's name of a state, for messages. */
+const char *instance_state_name(InstanceState state);
+
+/* 1 (with a logged error) if inst is NULL or its state is not in the mask `allowed`; sets
+ * inst->call for the messages of the call it admits. */
+int instance_call_refused(Instance *inst, const char *call, unsigned allowed);
+/* 1 (with a logged error) if p is NULL. */
+int instance_null_argument(Instance *inst, const char *call, const char *arg, const void *p);
+
+/* An instance with only a host and a name, to explain a refused instantiation in `call`. */
+void instance_probe(Instance *probe, const Host *host, const char *name, const char *call);
+/* Set up *inst (allocated by the adapter) in state instantiated: its name, the model's
+ * resources and the start values. Returns 0, or -1 after logging through `probe`. */
+int instance_init(Instance *inst, const Host *host, const char *name, int logging_on,
+                  Instance *probe);
+/* Free what instance_init allocated (not inst itself). */
+void instance_release(Instance *inst);
+/* Start values again, state instantiated. */
+void instance_reset(Instance *inst);
+
+Status instance_set_debug_logging(Instance *inst, int logging_on, size_t n_categories,
+                                  const char *const categories[]);
+Status instance_setup_experiment(Instance *inst, int tolerance_defined, double tolerance,
+                                 double start_time, int stop_time_defined, double stop_time);
+/* Initialization mode; exit goes to stepComplete, or to error. */
+void instance_enter_initialization(Instance *inst);
+Status instance_exit_initialization(Instance *inst);
+
+/* Variable access by value reference; values are double (Real), int32_t (Boolean 0/1 and
+ * Integer). A refused call changes nothing. */
+Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    void *values);
+Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    const void *values);
+
+/* One communication step from t to t + h; sets the state after it (stepFailed on a
+ * discard, error on an error). */
+Status instance_do_step(Instance *inst, double t, double h);
+
+/* FMU states (fmu_state.c): opaque snapshots of everything that determines an instance's
+ * future, with a fixed layout that is also their serialized form. */
+Status instance_get_fmu_state(Instance *inst, void **state);
+Status instance_set_fmu_state(Instance *inst, const void *state);
+void instance_free_fmu_state(Instance *inst, void **state);
+size_t instance_fmu_state_size(void);
+Status instance_serialize_fmu_state(Instance *inst, const void *state, void *bytes,
+                                    size_t size);
+Status instance_deserialize_fmu_state(Instance *inst, const void *bytes, size_t size,
+                                      void **state);
+
+#endif

@@ -1,0 +1,334 @@
+/* The version-neutral work of the API calls (core.h): start values, experiment setup,
+ * initialization, variable access through the generated variable table, and the guards of
+ * the communication step. */
+#include <math.h>
+#include <string.h>
+
+#include "core.h"
+
+const char *instance_state_name(InstanceState s)
+{
+    switch (s) {
+    case ST_START_END: return "startAndEnd";
+    case ST_INSTANTIATED: return "instantiated";
+    case ST_INITIALIZATION_MODE: return "initializationMode";
+    case ST_STEP_COMPLETE: return "stepComplete";
+    case ST_STEP_IN_PROGRESS: return "stepInProgress";
+    case ST_STEP_FAILED: return "stepFailed";
+    case ST_STEP_CANCELED: return "stepCanceled";
+    case ST_TERMINATED: return "terminated";
+    case ST_ERROR: return "error";
+    case ST_FATAL: return "fatal";
+    }
+    return "unknown";
+}
+
+/* NULL instance, wrong state: both logged where possible and answered with an error. */
+int instance_call_refused(Instance *inst, const char *call, unsigned allowed)
+{
+    if (!inst)
+        return 1;
+    inst->call = call;
+    log_call(inst, "%s", call);
+    if (!(inst->state & allowed)) {
+        log_error(inst, "%s: not allowed in state %s", call, instance_state_name(inst->state));
+        return 1;
+    }
+    return 0;
+}
+
+int instance_null_argument(Instance *inst, const char *call, const char *arg, const void *p)
+{
+    if (p)
+        return 0;
+    log_error(inst, "%s: argument %s is NULL", call, arg);
+    return 1;
+}
+
+static const VariableInfo *variable(unsigned vr, VariableType type)
+{
+    if (vr >= MODEL_N_VR || !MODEL_VARIABLES[vr].name || MODEL_VARIABLES[vr].type != type)
+        return NULL;
+    return &MODEL_VARIABLES[vr];
+}
+
+static const char *type_name(VariableType type)
+{
+    return type == TYPE_REAL ? "Real" : type == TYPE_BOOLEAN ? "Boolean" : "Integer";
+}
+
+static void set_start_values(Instance *inst)
+{
+    for (int vr = 0; vr < MODEL_N_VR; vr++) {
+        inst->real[vr] = 0.0;
+        inst->boolean[vr] = 0;
+        inst->integer[vr] = 0;
+        if (!MODEL_VARIABLES[vr].name)
+            continue;
+        if (MODEL_VARIABLES[vr].type == TYPE_REAL)
+            inst->real[vr] = MODEL_VARIABLES[vr].start;
+        else if (MODEL_VARIABLES[vr].type == TYPE_BOOLEAN)
+            inst->boolean[vr] = MODEL_VARIABLES[vr].start != 0.0;
+        else
+            inst->integer[vr] = (int32_t)MODEL_VARIABLES[vr].start;
+    }
+    inst->time = inst->start_time = inst->last_successful_time = 0.0;
+    inst->stop_time = 0.0;
+    inst->stop_time_defined = 0;
+    inst->rtol = DEFAULT_RELATIVE_TOLERANCE;
+    model_reset(inst);
+}
+
+/* The first output that is not a finite number, or NULL: never hand NaN or inf to a master. */
+static const char *nonfinite_output(const Instance *inst)
+{
+    for (int i = 0; i < MODEL_N_REAL_OUTPUTS; i++)
+        if (!isfinite(inst->real[MODEL_REAL_OUTPUTS[i]]))
+            return MODEL_VARIABLES[MODEL_REAL_OUTPUTS[i]].name;
+    return NULL;
+}
+
+/* --- life cycle -------------------------------------------------------------------------- */
+
+void instance_probe(Instance *probe, const Host *host, const char *name, const char *call)
+{
+    memset(probe, 0, sizeof *probe);
+    probe->host = *host;
+    probe->name = (char *)(name && name[0] ? name : MODEL_IDENTIFIER);
+    probe->call = call;
+    probe->log_enabled = LOG_STATUS_CATEGORIES;
+}
+
+int instance_init(Instance *inst, const Host *host, const char *name, int logging_on,
+                  Instance *probe)
+{
+    memset(inst, 0, sizeof *inst);
+    inst->host = *host;
+    inst->call = probe->call;
+    inst->log_enabled = LOG_STATUS_CATEGORIES | (logging_on ? LOG_EVENTS | LOG_ALL : 0u);
+    inst->name = host->allocate(host->env, strlen(name) + 1, 1);
+    if (inst->name)
+        strcpy(inst->name, name);
+    if (!inst->name || model_create(inst) != 0) {
+        log_error(probe, "%s: out of memory", probe->call);
+        instance_release(inst);
+        return -1;
+    }
+    set_start_values(inst);
+    inst->state = ST_INSTANTIATED;
+    return 0;
+}
+
+void instance_release(Instance *inst)
+{
+    model_free(inst);
+    if (inst->name)
+        inst->host.release(inst->host.env, inst->name);
+    inst->name = NULL;
+}
+
+void instance_reset(Instance *inst)
+{
+    set_start_values(inst);
+    inst->state = ST_INSTANTIATED;
+}
+
+Status instance_set_debug_logging(Instance *inst, int logging_on, size_t n_categories,
+                                  const char *const categories[])
+{
+    if (n_categories == 0) {
+        /* all debug categories on or off; status messages stay unless named explicitly */
+        inst->log_enabled = LOG_STATUS_CATEGORIES | (logging_on ? LOG_EVENTS | LOG_ALL : 0u);
+        return STATUS_OK;
+    }
+    if (instance_null_argument(inst, inst->call, "categories[]", categories))
+        return STATUS_ERROR;
+    unsigned bits = 0;
+    for (size_t i = 0; i < n_categories; i++) {
+        unsigned bit = log_category_from_name(categories[i]);
+        if (!bit) {
+            log_error(inst, "%s: unknown log category %s", inst->call,
+                      categories[i] ? categories[i] : "(NULL)");
+            return STATUS_ERROR;
+        }
+        bits |= bit;
+    }
+    inst->log_enabled = logging_on ? inst->log_enabled | bits : inst->log_enabled & ~bits;
+    return STATUS_OK;
+}
+
+Status instance_setup_experiment(Instance *inst, int tolerance_defined, double tolerance,
+                                 double start_time, int stop_time_defined, double stop_time)
+{
+    if (tolerance_defined && !(tolerance >= 1e-14 && tolerance <= 0.1)) {
+        log_error(inst, "%s: relative tolerance %g outside [1e-14, 0.1]", inst->call,
+                  tolerance);
+        return STATUS_ERROR;
+    }
+    if (!isfinite(start_time) || (stop_time_defined && !(stop_time >= start_time))) {
+        log_error(inst, "%s: start time %g / stop time %g are not a valid interval",
+                  inst->call, start_time, stop_time);
+        return STATUS_ERROR;
+    }
+    inst->rtol = tolerance_defined ? tolerance : DEFAULT_RELATIVE_TOLERANCE;
+    inst->time = inst->start_time = inst->last_successful_time = start_time;
+    inst->stop_time_defined = stop_time_defined != 0;
+    inst->stop_time = stop_time;
+    return STATUS_OK;
+}
+
+void instance_enter_initialization(Instance *inst)
+{
+    inst->state = ST_INITIALIZATION_MODE;
+}
+
+Status instance_exit_initialization(Instance *inst)
+{
+    Status status = model_exit_initialization(inst);
+    const char *bad = status == STATUS_ERROR ? NULL : nonfinite_output(inst);
+    if (bad) {
+        log_error(inst, "%s: output %s is not a finite number; check the parameters and the "
+                  "inputs' start values", inst->call, bad);
+        status = STATUS_ERROR;
+    }
+    inst->state = status == STATUS_ERROR ? ST_ERROR : ST_STEP_COMPLETE;
+    return status;
+}
+
+/* --- variable access ------------------------------------------------------------------- */
+
+Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    void *values)
+{
+    if (nvr == 0)
+        return STATUS_OK;
+    if (instance_null_argument(inst, inst->call, "vr[]", vr)
+        || instance_null_argument(inst, inst->call, "value[]", values))
+        return STATUS_ERROR;
+    /* all value references first: a refused call changes nothing, not even the outputs
+     * that model_refresh brings up to date */
+    for (size_t i = 0; i < nvr; i++)
+        if (!variable(vr[i], type)) {
+            log_error(inst, "%s: %u is not the value reference of a %s variable", inst->call,
+                      vr[i], type_name(type));
+            return STATUS_ERROR;
+        }
+    model_refresh(inst);
+    for (size_t i = 0; i < nvr; i++) {
+        if (type == TYPE_REAL)
+            ((double *)values)[i] = inst->real[vr[i]];
+        else if (type == TYPE_BOOLEAN)
+            ((int32_t *)values)[i] = inst->boolean[vr[i]];
+        else
+            ((int32_t *)values)[i] = inst->integer[vr[i]];
+    }
+    return STATUS_OK;
+}
+
+/* Which variables may be set in which state (FMI 2.0 section 4.2.4 table). */
+static int settable(const Instance *inst, const VariableInfo *v)
+{
+    if (v->causality == CAUS_INPUT)
+        return 1;
+    if (v->causality != CAUS_PARAMETER)
+        return 0;
+    if (inst->state & (ST_INSTANTIATED | ST_INITIALIZATION_MODE))
+        return v->variability == VAR_FIXED || v->variability == VAR_TUNABLE;
+    return v->variability == VAR_TUNABLE;
+}
+
+Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    const void *values)
+{
+    if (nvr == 0)
+        return STATUS_OK;
+    if (instance_null_argument(inst, inst->call, "vr[]", vr)
+        || instance_null_argument(inst, inst->call, "value[]", values))
+        return STATUS_ERROR;
+    /* Check all values first: a refused call changes nothing. */
+    for (size_t i = 0; i < nvr; i++) {
+        const VariableInfo *v = variable(vr[i], type);
+        if (!v) {
+            log_error(inst, "%s: %u is not the value reference of a %s variable", inst->call,
+                      vr[i], type_name(type));
+            return STATUS_ERROR;
+        }
+        if (!settable(inst, v)) {
+            log_error(inst, "%s: %s cannot be set in state %s", inst->call, v->name,
+                      instance_state_name(inst->state));
+            return STATUS_ERROR;
+        }
+        if (type == TYPE_REAL && !isfinite(((const double *)values)[i])) {
+            log_discard(inst, "%s: %s = %g refused: not a finite number", inst->call, v->name,
+                        ((const double *)values)[i]);
+            return STATUS_DISCARD;
+        }
+        const double x = type == TYPE_REAL ? ((const double *)values)[i]
+                       : type == TYPE_INTEGER ? (double)((const int32_t *)values)[i] : 0.0;
+        if (x < v->min || x > v->max) {
+            log_discard(inst, "%s: %s = %g refused: outside [%g, %g] (modelDescription.xml)",
+                        inst->call, v->name, x, v->min, v->max);
+            return STATUS_DISCARD;
+        }
+    }
+    for (size_t i = 0; i < nvr; i++) {
+        if (type == TYPE_REAL)
+            inst->real[vr[i]] = ((const double *)values)[i];  /* the next step sees changes */
+        else if (type == TYPE_BOOLEAN)
+            inst->boolean[vr[i]] = ((const int32_t *)values)[i] != 0;
+        else
+            inst->integer[vr[i]] = ((const int32_t *)values)[i];
+    }
+    return STATUS_OK;
+}
+
+/* --- the communication step ------------------------------------------------------------ */
+
+Status instance_do_step(Instance *inst, double t, double h)
+{
+    /* Masters that accumulate t += h and masters that compute t = k h differ by rounding
+     * that grows with the number of steps; accept that, reject anything larger. */
+    const double eps = 1e-9 * fmax(1.0, fabs(inst->time));
+    if (!isfinite(t) || fabs(t - inst->time) > eps) {
+        log_error(inst, "%s: currentCommunicationPoint %.17g is not the FMU's time %.17g",
+                  inst->call, t, inst->time);
+        return STATUS_ERROR;
+    }
+    if (!isfinite(h) || !(h > 0.0)) {
+        log_error(inst, "%s: communicationStepSize %g must be positive", inst->call, h);
+        return STATUS_ERROR;
+    }
+    /* Steps far below the solver's resolution of t are no steps: CVODE cannot take them. */
+    if (h < 1e-12 * fmax(1.0, fabs(t))) {
+        log_error(inst, "%s: communicationStepSize %g is too small at t = %.17g", inst->call,
+                  h, t);
+        return STATUS_ERROR;
+    }
+    const double t_end = t + h;
+    if (inst->stop_time_defined && t_end > inst->stop_time + eps) {
+        log_error(inst, "%s: step to %.17g goes past the stop time %.17g", inst->call, t_end,
+                  inst->stop_time);
+        return STATUS_ERROR;
+    }
+    inst->time = t;  /* within rounding of the FMU's own time: the master's clock rules */
+    const double t_start = inst->time;
+    double reached = t_start;
+    Status status = model_do_step(inst, t_end, &reached);
+    const char *bad = status == STATUS_ERROR ? NULL : nonfinite_output(inst);
+    if (bad) {
+        log_discard(inst, "%s: output %s is not a finite number at t = %.17g", inst->call,
+                    bad, status == STATUS_OK ? t_end : reached);
+        status = STATUS_DISCARD;
+        reached = t_start;
+    }
+    if (reached < t_start)  /* time never runs backwards, whatever the model reports */
+        reached = t_start;
+    if (status == STATUS_ERROR) {
+        inst->state = ST_ERROR;
+        return STATUS_ERROR;
+    }
+    inst->time = inst->last_successful_time = status == STATUS_OK ? t_end : reached;
+    if (status == STATUS_DISCARD)
+        inst->state = ST_STEP_FAILED;
+    return status;
+}

@@ -1,0 +1,107 @@
+/* The interface between the version-neutral core and a model: one FMU instance (its life-cycle
+ * state, variable values and the model's own data), logging, and the hooks a model
+ * implements (its model_glue.c). Nothing here names an FMI version: the adapters (fmi2/)
+ * translate the standard's calls into core.h, and the core calls the hooks below.
+ *
+ * Each model's folder is on the include path of its build and provides model_data.h (its
+ * ModelData and ModelResources); the generated model_variables.h is its variable table.
+ * Nothing is global: any number of instances may live in one process. */
+#ifndef FMU_INSTANCE_H
+#define FMU_INSTANCE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "model_data.h"
+#include "variables.h"
+
+/* Status of a call, numbered as fmi2Status and fmi3Status are. */
+typedef enum { STATUS_OK, STATUS_WARNING, STATUS_DISCARD, STATUS_ERROR, STATUS_FATAL } Status;
+
+/* Life-cycle states of a Co-Simulation instance, as bits for the adapters' call masks.
+ * The bit values are part of the FMU state format (fmu_state.c). Names as in FMI 2.0. */
+typedef enum {
+    ST_START_END = 1 << 0,
+    ST_INSTANTIATED = 1 << 1,
+    ST_INITIALIZATION_MODE = 1 << 2,
+    ST_STEP_COMPLETE = 1 << 3,     /* stepping: between communication steps */
+    ST_STEP_IN_PROGRESS = 1 << 4,  /* asynchronous step only: never entered */
+    ST_STEP_FAILED = 1 << 5,       /* the last step was discarded */
+    ST_STEP_CANCELED = 1 << 6,     /* asynchronous step only: never entered */
+    ST_TERMINATED = 1 << 7,
+    ST_ERROR = 1 << 8,
+    ST_FATAL = 1 << 9,
+} InstanceState;
+
+/* Log categories (names in logging.c, declared in <LogCategories> of modelDescription.xml). */
+typedef enum {
+    LOG_ERROR = 1 << 0,    /* logStatusError */
+    LOG_WARNING = 1 << 1,  /* logStatusWarning */
+    LOG_EVENTS = 1 << 2,   /* logEvents */
+    LOG_ALL = 1 << 3,      /* logAll */
+    LOG_DISCARD = 1 << 4,  /* logStatusDiscard */
+} LogCategory;
+
+/* What the core needs of the importing tool, supplied by the adapter: memory (zero-filled;
+ * NULL when out of memory) and a logger that receives finished messages. env is the
+ * adapter's and comes back with every call. */
+typedef struct {
+    void *env;
+    void *(*allocate)(void *env, size_t count, size_t size);
+    void (*release)(void *env, void *pointer);
+    void (*log)(void *env, const char *instance_name, Status status, const char *category,
+                const char *message);
+} Host;
+
+typedef struct {
+    Host host;
+    char *name;
+    const char *call;  /* the API function being served, for messages */
+    InstanceState state;
+    unsigned log_enabled;  /* LogCategory bits */
+
+    double real[MODEL_N_VR];
+    int32_t boolean[MODEL_N_VR];  /* 0 or 1 */
+    int32_t integer[MODEL_N_VR];
+
+    double time, start_time, stop_time, last_successful_time;
+    int stop_time_defined;
+    double rtol;
+
+    ModelData model;          /* all of the model's state: part of FMU states, no pointers */
+    ModelResources res;       /* created once per instance, not part of FMU states */
+} Instance;
+
+void log_message(Instance *inst, Status status, LogCategory category, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+#define log_error(inst, ...) log_message((inst), STATUS_ERROR, LOG_ERROR, __VA_ARGS__)
+#define log_warning(inst, ...) log_message((inst), STATUS_WARNING, LOG_WARNING, __VA_ARGS__)
+#define log_discard(inst, ...) log_message((inst), STATUS_DISCARD, LOG_DISCARD, __VA_ARGS__)
+#define log_event(inst, ...) log_message((inst), STATUS_OK, LOG_EVENTS, __VA_ARGS__)
+/* API call traces: checked here, as every call makes one */
+#define log_call(inst, ...)                                                                \
+    do {                                                                                   \
+        if ((inst)->log_enabled & LOG_ALL)                                                 \
+            log_message((inst), STATUS_OK, LOG_ALL, __VA_ARGS__);                          \
+    } while (0)
+
+/* --- model hooks: what the core asks of a model (its model_glue.c) --------------------- */
+
+/* Create / free the per-instance resources; create returns 0, or -1 when out of memory. */
+int model_create(Instance *inst);
+void model_free(Instance *inst);
+/* The model's part of the start values (instantiation, reset). */
+void model_reset(Instance *inst);
+/* Bring outputs up to date before values are read (e.g. in initialization mode). */
+void model_refresh(Instance *inst);
+/* Check the parameters and prepare the first step; logs, returns OK, Warning or Error. */
+Status model_exit_initialization(Instance *inst);
+/* Advance from inst->time to t_end; *reached is where the model got to. Logs its failures
+ * and returns STATUS_OK, STATUS_DISCARD (stopped early) or STATUS_ERROR (unusable). */
+Status model_do_step(Instance *inst, double t_end, double *reached);
+/* After an FMU state was taken (called before the copy) and after one was restored;
+ * restored returns 0, or -1 after logging. */
+void model_snapshot_taken(Instance *inst);
+int model_restored(Instance *inst);
+
+#endif

@@ -1,0 +1,64 @@
+/* The base motion of a communication step: how the FMU holds the sampled base rate between
+ * communication points (the first-order hold of omega_* and domega_*, with curvature, jerk
+ * and a blend of the seam where the samples show a smooth signal), and how it tells a smooth
+ * signal from a rate jump. docs/dynamics.md explains the design; model_glue.c decides from
+ * what it reports whether CVODE must stop or restart. */
+#ifndef PIGA_BASE_RATE_HOLD_H
+#define PIGA_BASE_RATE_HOLD_H
+
+/* Inputs over one communication step starting at t_k, in base-frame components: specific
+ * force held constant, the pickoff noise sample held over the step, and the angular rate
+ *
+ *   omega(t) = omega_k + domega s + curvature s^2 / 2 + jerk s^3 / 6 + c(s),   s = t - t_k,
+ *
+ * the first-order hold of the sampled rate and its derivative, with a curvature and a jerk
+ * where the samples show a smooth signal, and a correction c that starts with the value and slope
+ * mismatch of the previous step's hold (blend, blend_slope) and fades out over blend_span
+ * (a cubic Hermite, zero from blend_span on). Set up by base_rate_hold_next, so that a
+ * smooth sampled rate gives a continuously differentiable hold. */
+typedef struct {
+    double a[3];
+    double omega_k[3];
+    double domega[3];
+    double curvature[3];
+    double jerk[3];
+    double slope_rate[3];  /* the last backward difference of domega, for the next jerk */
+    double previous_span;  /* the length of the step before this one */
+    double omega_before[3];  /* the omega_* sample before omega_k (estimate_domega) */
+    double blend[3];
+    double blend_slope[3];
+    double blend_span;
+    double t_k;
+    double pickoff_noise;  /* rad, added to beta in the servo's input */
+} BaseMotion;
+
+/* The base rate of the hold u at time t, and its derivative. */
+void piga_base_rate(const BaseMotion *u, double t, double omega0[3], double domega0[3]);
+
+/* The derivative at t of the parabola through the last three omega samples (the secant of
+ * the last two after the first step, 0 at the start): domega for masters that give none
+ * (parameter estimate_domega). started: u holds the previous step's samples. */
+void base_rate_hold_estimate_domega(const BaseMotion *u, int started, double t,
+                                    const double omega[3], double domega[3]);
+
+/* Whether the samples at the next step's start are the constant motion u holds, unchanged. */
+int base_rate_hold_unchanged(const BaseMotion *u, const double a[3], const double omega[3],
+                             const double domega[3]);
+/* Carry that unchanged hold over to the step [t, t_end]. */
+void base_rate_hold_continue(BaseMotion *u, double t, double t_end);
+
+/* What base_rate_hold_next found: whether the hold changed (and the right-hand side with
+ * it), whether the rate carries on smoothly (blended or an exact corner) or jumps, and
+ * whether the specific force changed. */
+typedef struct {
+    int changed, smooth, a_changed;
+} HoldChange;
+
+/* The hold u of the step [t, t_end] from the samples at t: specific force a, rate omega and
+ * its derivative domega. started: u holds the previous step's hold (else this is the first
+ * step, and nothing is blended). The pickoff noise sample is left as it is. */
+HoldChange base_rate_hold_next(BaseMotion *u, int started, double t, double t_end,
+                               const double a[3], const double omega[3],
+                               const double domega[3]);
+
+#endif

@@ -33,10 +33,10 @@ FMI_VERSIONS := fmi2
 # third-party libraries.
 MODELS          := PIGA BaseMotion
 PIGA_DIR        := $(SRC)/piga
-PIGA_XML        := modelDescription.xml
+PIGA_XML        := $(CURDIR)/modelDescription.xml
 PIGA_LIBS       := $(SUNDIALS_LIBS)
 BaseMotion_DIR  := $(SRC)/basemotion
-BaseMotion_XML  := fmu_src/basemotion/modelDescription.xml
+BaseMotion_XML  := $(SRC)/basemotion/modelDescription.xml
 BaseMotion_LIBS :=
 # PIGA's equations of motion alone, for the benchmark's bare CVODE.
 PIGA_DYNAMICS_SOURCES := $(addprefix $(PIGA_DIR)/,model.c servo.c base_rate_hold.c dq_jacobian.c)
@@ -45,43 +45,45 @@ PIGA_DYNAMICS_SOURCES := $(addprefix $(PIGA_DIR)/,model.c servo.c base_rate_hold
 
 all: fmu
 
-# --- one FMU: $(1) model, $(2) FMI version ----------------------------------------------------
-# build/gen/M: the variable table generated from the model's modelDescription.xml;
-# build/V/M: the FMU's tree; build/M.fmu for FMI 2.0 (build/V/M.fmu for later versions).
+# --- one FMU: $(1) model, $(2) FMI version, $(3) the prefix of its variables ----------------
+# (PIGA_SOURCES for FMI 2.0, PIGA_fmi3_SOURCES for a later version, and so on)
+# build/gen/P: the variable table generated from the model's modelDescription.xml;
+# build/V/M: the FMU's tree; build/M.fmu for FMI 2.0, build/V/M.fmu for later versions.
 define fmu_rules
-$(1)_GEN      := $(BUILD)/gen/$(1)
-$(1)_SOURCES  := $(CORE_SOURCES) $(wildcard $(SRC)/$(2)/*.c) $(wildcard $($(1)_DIR)/*.c)
-$(1)_HEADERS  := $(CORE_HEADERS) $(wildcard $(SRC)/$(2)/*.h) $(wildcard $($(1)_DIR)/*.h)
-$(1)_CPPFLAGS  = -I$$(FMI_HEADERS) -I$(CURDIR)/$(BUILD)/gen/$(1) -I$(SRC)/core -I$(SRC)/$(2) \
-                 -I$($(1)_DIR)
-$(1)_TREE     := $(BUILD)/$(2)/$(1)
-$(1)_SO       := $(BUILD)/$(2)/$(1)/binaries/$(PLATFORM)/$(1).$(SHLIB_EXT)
-$(1)_FMU      := $(BUILD)/$(if $(filter fmi2,$(2)),,$(2)/)$(1).fmu
+$(3)_GEN      := $(CURDIR)/$(BUILD)/gen/$(3)
+$(3)_SOURCES  := $(CORE_SOURCES) $(wildcard $(SRC)/$(2)/*.c) $(wildcard $($(1)_DIR)/*.c)
+$(3)_HEADERS  := $(CORE_HEADERS) $(wildcard $(SRC)/$(2)/*.h) $(wildcard $($(1)_DIR)/*.h)
+$(3)_INCLUDES := -I$(SRC)/core -I$(SRC)/$(2) -I$($(1)_DIR)
+$(3)_CPPFLAGS  = -I$$(FMI_HEADERS) -I$$($(3)_GEN) $$($(3)_INCLUDES)
+$(3)_TREE     := $(BUILD)/$(2)/$(1)
+$(3)_SO       := $(CURDIR)/$(BUILD)/$(2)/$(1)/binaries/$(PLATFORM)/$(1).$(SHLIB_EXT)
+$(3)_FMU      := $(BUILD)/$(if $(filter fmi2,$(2)),,$(2)/)$(1).fmu
 
-$(BUILD)/gen/$(1)/model_variables.h: $($(1)_XML) scripts/piga_fmu/gen_variables.py
-	$(PYTHON3) scripts/piga_fmu/gen_variables.py $$< $(BUILD)/gen/$(1)
+$$($(3)_GEN)/model_variables.h: $($(1)_XML) scripts/piga_fmu/gen_variables.py
+	$(PYTHON3) scripts/piga_fmu/gen_variables.py $$< $$($(3)_GEN)
 
-$$($(1)_SO): $$($(1)_SOURCES) $$($(1)_HEADERS) $(PLATFORM_SOURCES) \
-             $(BUILD)/gen/$(1)/model_variables.h $(SRC)/platform/$(PLATFORM)/platform.mk | $(PY)
+$$($(3)_SO): $$($(3)_SOURCES) $$($(3)_HEADERS) $(PLATFORM_SOURCES) \
+             $$($(3)_GEN)/model_variables.h $(SRC)/platform/$(PLATFORM)/platform.mk | $(PY)
 	@mkdir -p $$(dir $$@)
-	$(CC) $(CFLAGS) $$($(1)_CPPFLAGS) -o $$@ $$($(1)_SOURCES) $(PLATFORM_SOURCES) \
+	$(CC) $(CFLAGS) $$($(3)_CPPFLAGS) -o $$@ $$($(3)_SOURCES) $(PLATFORM_SOURCES) \
 	    $(PLATFORM_LDFLAGS) $(if $($(1)_LIBS),$(STATIC_BEGIN) $($(1)_LIBS) $(STATIC_END)) \
 	    $(PLATFORM_LIBS)
 
-$$($(1)_FMU): $$($(1)_SO) $($(1)_XML)
-	@rm -rf $$($(1)_TREE)/sources && mkdir -p $$($(1)_TREE)/sources
-	cp $($(1)_XML) $$($(1)_TREE)/modelDescription.xml
-	cp $$($(1)_SOURCES) $$($(1)_HEADERS) $(PLATFORM_SOURCES) \
-	    $(PLATFORM_FILES) $(BUILD)/gen/$(1)/model_variables.h $$($(1)_TREE)/sources/
+$$($(3)_FMU): $$($(3)_SO) $($(1)_XML)
+	@rm -rf $$($(3)_TREE)/sources && mkdir -p $$($(3)_TREE)/sources
+	cp $($(1)_XML) $$($(3)_TREE)/modelDescription.xml
+	cp $$($(3)_SOURCES) $$($(3)_HEADERS) $(PLATFORM_SOURCES) \
+	    $(PLATFORM_FILES) $$($(3)_GEN)/model_variables.h $$($(3)_TREE)/sources/
 	@mkdir -p $$(dir $$@)
-	rm -f $$@ && cd $$($(1)_TREE) && $(abspath $(PY)) -m zipfile -c $(abspath $$@) \
+	rm -f $$@ && cd $$($(3)_TREE) && $(abspath $(PY)) -m zipfile -c $(abspath $$@) \
 	    modelDescription.xml binaries sources
 	@echo "built $$@"
 
-FMUS += $$($(1)_FMU)
+FMUS += $$($(3)_FMU)
 endef
-$(foreach version,$(FMI_VERSIONS),$(foreach model,$(MODELS),\
-    $(eval $(call fmu_rules,$(model),$(version)))))
+variable_prefix = $(1)$(if $(filter fmi2,$(2)),,_$(2))
+$(foreach v,$(FMI_VERSIONS),$(foreach m,$(MODELS),\
+    $(eval $(call fmu_rules,$(m),$(v),$(call variable_prefix,$(m),$(v))))))
 
 fmu: system-deps
 	@$(MAKE) --no-print-directory $(FMUS)

@@ -20,9 +20,10 @@
  * from the allocateMemory callback must all be returned. Exit status 0 only if all held.
  *
  * Built normally it dlopens the FMU's shared library (--so, default
- * build/fmu/binaries/linux64/PIGA.so; --keep-loaded: no dlclose at the end, so that valgrind
- * can still name the library's functions in its reports); with -DFMU_DRIVER_STATIC it calls the fmi2 functions
- * linked into the same executable (for the sanitizer build). */
+ * build/fmi2/PIGA/binaries/linux64/PIGA.so; --keep-loaded: no dlclose at the end, so that
+ * valgrind can still name the library's functions in its reports); with
+ * -DFMU_DRIVER_STATIC it calls the fmi2 functions linked into the same executable (for the
+ * sanitizer build). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
@@ -503,7 +504,7 @@ static void usage(void)
 
 int main(int argc, char **argv)
 {
-    const char *so = "build/fmu/binaries/linux64/PIGA.so";
+    const char *so = "build/fmi2/PIGA/binaries/linux64/PIGA.so";
     long cycles = 1;
     int steps = 100, threads = 0, per_thread = 2, rounds = 1, verbose = 0, keep = 0;
     for (int i = 1; i < argc; i++) {

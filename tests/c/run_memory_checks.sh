@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Memory and concurrency checks of the PIGA FMU with tests/c/fmu_driver.c:
-#   1. valgrind memcheck, the built build/fmu/binaries/linux64/PIGA.so dlopened by the driver:
+#   1. valgrind memcheck, the built PIGA.so (build/fmi2/PIGA/binaries/linux64) dlopened by the driver:
 #      many light cycles (instantiate .. free with 2 communication steps, every API path of a
 #      cycle), a few full cycles (100 steps), and several instances in several threads;
 #   2. the FMU sources and the driver compiled with ASan + UBSan into one executable (the
@@ -14,7 +14,7 @@
 #   --full-cycles  100-step cycles under valgrind (default 20)
 #   --threads      threads of 2 instances each, under valgrind and ASan (default 4)
 #   --asan-cycles  100-step cycles of the sanitizer build (default 200)
-# Needs `make fmu` done (build/fmu/binaries/linux64/PIGA.so, build/gen/piga_variables.h),
+# Needs `make fmu` done (the PIGA.so and its generated variable table),
 # gcc, valgrind and SUNDIALS (libsundials-dev). Work files go to build/memcheck/.
 set -uo pipefail
 
@@ -32,12 +32,14 @@ done
 
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
 OUT=$REPO/build/memcheck
-SO=$REPO/build/fmu/binaries/linux64/PIGA.so
-GEN=$REPO/build/gen
 PY=$REPO/.venv/bin/python
-SUNDIALS="-lsundials_cvode -lsundials_sunlinsoldense -lsundials_sunmatrixdense -lsundials_nvecserial"
 
 die() { echo "FAIL setup: $*"; exit 1; }
+# Where the build put PIGA and what it is made of, from the Makefile (its build description).
+make_var() { make -s --no-print-directory -C "$REPO" "print-$1"; }
+SO=$(make_var PIGA_SO) && GEN=$(make_var PIGA_GEN) && SOURCES=$(make_var PIGA_SOURCES) \
+  && INCLUDES=$(make_var PIGA_INCLUDES) && SUNDIALS=$(make_var PIGA_LIBS) \
+  || die "make print-PIGA_... failed"
 [ -f "$SO" ] && [ -f "$GEN/piga_variables.h" ] || die "$SO or $GEN/piga_variables.h missing: run make fmu"
 command -v gcc >/dev/null || die "gcc not found"
 VALGRIND=$(command -v valgrind) || die "valgrind not found (Debian: apt-get install valgrind)"
@@ -65,7 +67,7 @@ driver_line() { grep -h '^fmu_driver: ' "$1" | sed 's/^fmu_driver: //' | paste -
 
 # --- build --------------------------------------------------------------------------------
 t=$(now)
-gcc -std=c11 -O2 -g -Wall -Wextra -Werror -I"$FMI" -I"$GEN" -I"$REPO/fmu_src" \
+gcc -std=c11 -O2 -g -Wall -Wextra -Werror -I"$FMI" -I"$GEN" $INCLUDES \
     "$REPO/tests/c/fmu_driver.c" -o "$OUT/fmu_driver" -ldl -lm -pthread >"$OUT/build.log" 2>&1
 result "build fmu_driver" "$OUT/build.log" $? "$t" "gcc -Wall -Wextra -Werror"
 
@@ -73,18 +75,18 @@ t=$(now)
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1"
 (
   status=0
-  for src in "$REPO"/fmu_src/*.c; do
-    gcc -std=c11 $SAN -Wall -Wextra -Wpedantic -Wshadow -I"$FMI" -I"$GEN" -I"$REPO/fmu_src" \
+  for src in $SOURCES; do
+    gcc -std=c11 $SAN -Wall -Wextra -Wpedantic -Wshadow -I"$FMI" -I"$GEN" $INCLUDES \
         -c "$src" -o "$OUT/asan/$(basename "${src%.c}").o" || status=1
   done
   gcc -std=c11 $SAN -Wall -Wextra -Werror -DFMU_DRIVER_STATIC -I"$FMI" -I"$GEN" \
-      -I"$REPO/fmu_src" -c "$REPO/tests/c/fmu_driver.c" -o "$OUT/asan/fmu_driver.o" || status=1
+      $INCLUDES -c "$REPO/tests/c/fmu_driver.c" -o "$OUT/asan/fmu_driver.o" || status=1
   [ $status -eq 0 ] && gcc $SAN "$OUT"/asan/*.o -o "$OUT/fmu_driver_asan" $SUNDIALS -lm -pthread \
     || status=1
   exit $status
 ) >"$OUT/build_asan.log" 2>&1
 result "build ASan+UBSan fmu_driver" "$OUT/build_asan.log" $? "$t" \
-  "fmu_src/*.c + driver, -fsanitize=address,undefined"
+  "the FMU's sources + driver, -fsanitize=address,undefined"
 [ $failed -eq 0 ] || exit 1
 
 # --- valgrind -----------------------------------------------------------------------------

@@ -1,8 +1,8 @@
 /* fuzz_fmu: libFuzzer harness of the PIGA FMU's FMI 2.0 Co-Simulation API.
  *
- * Built by tests/fuzz/run_fuzz.sh from the C files of fmu_src (not glibc_compat.c) and this
- * file with clang -fsanitize=fuzzer,address,undefined; the fmi2 functions are called
- * directly. It is a white-box harness: it includes fmu_src/instance.h and reads the instance
+ * Built by tests/fuzz/run_fuzz.sh from the C files of the model's FMU (without the platform
+ * shims) and this file with clang -fsanitize=fuzzer,address,undefined; the fmi2 functions are called
+ * directly. It is a white-box harness: it includes the core's instance.h and reads the instance
  * (state, enabled log categories, time, variable values, PIGA's model state) to check what
  * the API alone would not show. It knows the model only through the generated variable
  * table, so it also builds against the BaseMotion FMU (run_fuzz.sh --model basemotion).
@@ -84,7 +84,7 @@
 #include <cvode/cvode.h>
 
 #include "fmi2Functions.h"
-#include "instance.h"
+#include "core.h"  /* the core's instance.h and its defaults */
 
 #define N_SLOTS 2
 #define N_FMU_STATES 4
@@ -421,7 +421,7 @@ static const char *field_at(size_t off)
 {
 #define FIELD(f) {#f, offsetof(Instance, f), sizeof(((Instance *)0)->f)}
     static const struct { const char *name; size_t off, size; } fields[] = {
-        FIELD(cb), FIELD(name), FIELD(state), FIELD(log_enabled), FIELD(real),
+        FIELD(host), FIELD(name), FIELD(call), FIELD(state), FIELD(log_enabled), FIELD(real),
         FIELD(boolean), FIELD(integer), FIELD(time), FIELD(start_time), FIELD(stop_time),
         FIELD(last_successful_time), FIELD(stop_time_defined), FIELD(rtol), FIELD(model),
         FIELD(res),
@@ -433,11 +433,18 @@ static const char *field_at(size_t off)
     return "(another field)";
 }
 
+/* Whether byte i of Instance may differ after a refused call: `call` names the API function
+ * being served, for messages only; it is not instance state. */
+static int message_context_byte(size_t i)
+{
+    return i >= offsetof(Instance, call) && i < offsetof(Instance, call) + sizeof(const char *);
+}
+
 static void check_unchanged(const char *why)
 {
     const unsigned char *now_bytes = (const unsigned char *)g_call.inst;
     for (size_t i = 0; i < sizeof(Instance); i++)
-        if (now_bytes[i] != g_call.before[i])
+        if (now_bytes[i] != g_call.before[i] && !message_context_byte(i))
             finding("%s failed (%s) but changed the instance (field %s, byte %zu): %s",
                     g_call.fn, why, field_at(i), i, g_call.desc);
 }
@@ -474,7 +481,7 @@ static fmi2Status end(fmi2Status st, unsigned next_ok, unsigned next_discard)
             finding("%s refused in state 0x%x without a \"not allowed in state\" message "
                     "(got: %s)", k->fn, k->state_before, k->first_msg);
         for (size_t i = 0; i < sizeof(Instance); i++)
-            if (((unsigned char *)k->inst)[i] != k->before[i])
+            if (((unsigned char *)k->inst)[i] != k->before[i] && !message_context_byte(i))
                 finding("%s refused for the state changed the instance (field %s)", k->fn,
                         field_at(i));
         return st;

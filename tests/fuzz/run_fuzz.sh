@@ -49,21 +49,18 @@ REPO=$(cd "$(dirname "$0")/../.." && pwd)
 HERE=$REPO/tests/fuzz
 OUT=$REPO/build/fuzz/$MODEL
 PY=$REPO/.venv/bin/python
-SUNDIALS="-lsundials_cvode -lsundials_sunlinsoldense -lsundials_sunmatrixdense -lsundials_nvecserial"
 die() { echo "FAIL fuzz setup: $*"; exit 1; }
-
+# The sources, include paths and libraries of the model's FMU, from the Makefile (its build
+# description); the platform shims are not needed here.
+make_var() { make -s --no-print-directory -C "$REPO" "print-$1"; }
 case "$MODEL" in
-  piga)
-    XML=$REPO/modelDescription.xml
-    MODEL_INC=$REPO/fmu_src
-    SOURCES=$(ls "$REPO"/fmu_src/*.c | grep -v '/glibc_compat\.c$') ;;
-  basemotion)
-    XML=$REPO/fmu_src/basemotion/modelDescription.xml
-    MODEL_INC=$REPO/fmu_src/basemotion
-    SOURCES="$REPO/fmu_src/fmi2_api.c $REPO/fmu_src/fmu_state.c $REPO/fmu_src/logging.c
-             $(ls "$REPO"/fmu_src/basemotion/*.c)" ;;
+  piga) PREFIX=PIGA ;;
+  basemotion) PREFIX=BaseMotion ;;
   *) die "unknown model $MODEL (piga or basemotion)" ;;
 esac
+XML=$(make_var "${PREFIX}_XML") && SOURCES=$(make_var "${PREFIX}_SOURCES") \
+  && INCLUDES=$(make_var "${PREFIX}_INCLUDES") && SUNDIALS=$(make_var SUNDIALS_LIBS) \
+  || die "make print-${PREFIX}_... failed"
 
 # --- clang with libFuzzer -------------------------------------------------------------------
 fuzzer_ok() {
@@ -92,10 +89,11 @@ FMI=$("$PY" -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file_
 
 # --- build ----------------------------------------------------------------------------------
 # The variable table is generated here from the model description, like `make fmu` does.
-python3 "$REPO/scripts/gen_variables.py" "$XML" "$OUT/gen" >"$OUT/gen.log" 2>&1 \
-  || die "scripts/gen_variables.py failed: $(tail -3 "$OUT/gen.log")"
-CFLAGS="-std=c11 -g -O1 -fno-omit-frame-pointer -Wall -Wextra -Wpedantic -Wshadow -I$FMI -I$OUT/gen -I$MODEL_INC -I$REPO/fmu_src"
-# --wrap=CVode: the harness caps CVODE's internal steps per fmi2DoStep (PIGA_FUZZ_MAX_STEPS)
+python3 "$REPO/scripts/piga_fmu/gen_variables.py" "$XML" "$OUT/gen" >"$OUT/gen.log" 2>&1 \
+  || die "gen_variables.py failed: $(tail -3 "$OUT/gen.log")"
+CFLAGS="-std=c11 -g -O1 -fno-omit-frame-pointer -Wall -Wextra -Wpedantic -Wshadow -I$FMI -I$OUT/gen $INCLUDES"
+# --wrap=CVode: the harness caps CVODE's internal steps per fmi2DoStep (PIGA_FUZZ_MAX_STEPS);
+# its wrapper needs CVODE linked whichever model it fuzzes
 LINK="-Wl,--wrap=CVode $SUNDIALS -lm"
 build() {  # build OUTPUT SANITIZERS...
   local exe=$1; shift

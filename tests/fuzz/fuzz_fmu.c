@@ -107,7 +107,7 @@
 #define A_UNCHECKED 0u
 
 /* FMU state header (fmu_state.c; also read by tests/test_state_machine.py). */
-#define SNAPSHOT_MAGIC 0x41474950u
+#define SNAPSHOT_MAGIC MODEL_STATE_MAGIC  /* the model identifier's first four bytes */
 #define HEADER_SIZE 24
 #define STATE_OFFSET 24
 
@@ -693,7 +693,7 @@ static void op_instantiate(Slot *s, Reader *r, unsigned variant)
     if (s->c)
         op_free(s);
     fill_callbacks(s, cbv < 4 ? (int)cbv : 0);
-    snprintf(s->name, sizeof s->name, "%s", name && name[0] ? name : "PIGA");
+    snprintf(s->name, sizeof s->name, "%s", name && name[0] ? name : MODEL_IDENTIFIER);
     const fmi2CallbackFunctions *functions = cbv == 7 ? NULL : &s->cb;
     const int args_ok = functions && s->cb.logger && s->cb.allocateMemory
                         && s->cb.freeMemory && name && name[0] && type == fmi2CoSimulation

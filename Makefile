@@ -109,20 +109,23 @@ test-deps: system-deps
 	    valgrind >/dev/null; \
 	fi
 
-$(PY): requirements.txt
+# The Python package piga_fmu (scripts/piga_fmu, pyproject.toml), editable, with the extras
+# the tests use; requirements.txt pins every version (a constraints file).
+$(PY): requirements.txt pyproject.toml
 	$(PYTHON3) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -r requirements.txt
+	$(PY) -m pip install -q -c requirements.txt setuptools wheel
+	$(PY) -m pip install -q --no-build-isolation -c requirements.txt -e ".[sweep,test]"
 	@touch $(PY)
 
 venv: $(PY)
 
 # --- main job and tests ----------------------------------------------------------------------
-demo: fmu
-	$(PY) scripts/run_scenarios.py --out $(BUILD)/report
-	$(PY) scripts/identify.py --out $(BUILD)/report
+demo: venv fmu
+	$(VENV)/bin/piga-fmu demo --out $(BUILD)/report
+	$(VENV)/bin/piga-fmu identify --out $(BUILD)/report
 
-test: test-deps fmu
+test: test-deps venv fmu
 	$(PY) -m pytest -q tests
 
 clean:

@@ -1,12 +1,8 @@
 import os
-import sys
 
 import pytest
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(REPO, "scripts"))
-
-from piga_fmu import DEFAULT_FMU, PigaFmu  # noqa: E402
+from piga_fmu import DEFAULT_FMU, PigaFmu
 
 
 @pytest.fixture(scope="session")

@@ -3,9 +3,8 @@ identified coefficients against the analytic ones, and compensation in every sce
 import numpy as np
 import pytest
 
-import error_model as em
-import identify
-import run_scenarios
+from piga_fmu import error_model as em
+from piga_fmu import identify, scenarios
 
 RNG = np.random.default_rng(7)
 
@@ -103,14 +102,14 @@ def test_identification_pins_down_the_printed_errata(comparisons):
 
 @pytest.fixture(scope="module")
 def scenario_runs(fmu):
-    figures = run_scenarios.load_figures(run_scenarios.SCENARIOS, quick=True)
-    log = run_scenarios.MessageLog()
-    return [run for runs in run_scenarios.run_all(fmu, figures, log).values() for run in runs]
+    figures = scenarios.load_figures(scenarios.SCENARIOS, quick=True)
+    log = scenarios.MessageLog()
+    return [run for runs in scenarios.run_all(fmu, figures, log).values() for run in runs]
 
 
 def angular_motion(run):
     names = [f"{q}_{a}0" for q in ("omega", "domega") for a in "xyz"]
-    return any(np.any(run_scenarios.signal(run, n) != 0) for n in names)
+    return any(np.any(scenarios.signal(run, n) != 0) for n in names)
 
 
 def test_compensation_removes_most_of_the_angular_motion_error(scenario_runs):
@@ -139,7 +138,7 @@ def test_fmu_a_comp_output_is_the_compensated_specific_force(fmu):
     """The FMU's a_comp output equals the Python compensation and removes the angular-motion
     error: with 2 rad/s on all three axes, a_ind is off by 6 m/s2 (RMS), a_comp by < 1e-3."""
     inputs = dict(a_x0=9.81, omega_x0=2.0, omega_y0=2.0, omega_z0=2.0)
-    r = run_scenarios.simulate(fmu, 4.0, 1e-3, inputs=inputs, rtol=1e-10)
+    r = scenarios.simulate(fmu, 4.0, 1e-3, inputs=inputs, rtol=1e-10)
     p = em.params_with()
     x = em.inputs_vector(a=(0.0, 0.0, 0.0), w=(2.0, 2.0, 2.0))
     python = em.compensated_specific_force(p, r["alpha_dot"], x, r["alpha"], r["beta"])

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-import reference_model as ref
+from piga_fmu import reference_model as ref
 from piga_fmu import simulate
 
 STATE = ("alpha", "alpha_dot", "beta", "beta_dot")

@@ -1,10 +1,10 @@
 """Numerics: the hold of the base rate between communication points, CVODE's restarts,
 communication-step independence, agreement with the independent numpy reference model
-(scripts/reference_model.py)."""
+(piga_fmu.reference_model)."""
 import numpy as np
 import pytest
 
-import reference_model as ref
+from piga_fmu import reference_model as ref
 from conftest import LogCapture
 from piga_fmu import simulate
 

@@ -5,13 +5,18 @@ import subprocess
 import xml.etree.ElementTree as ET
 
 import numpy as np
+import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from piga_fmu import DEFAULT_FMU, REPO
 
-SO = os.path.join(REPO, "build", "fmu", "binaries", "linux64", "PIGA.so")
-HEADER = os.path.join(REPO, "build", "gen", "model_variables.h")
+
+@pytest.fixture(scope="module")
+def so(fmu):
+    """The binary as the archive ships it."""
+    return os.path.join(fmu.unzipdir, "binaries", "linux64", "PIGA.so")
+
 
 FMI2_CS_FUNCTIONS = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate
 fmi2FreeInstance fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode
@@ -35,23 +40,23 @@ def test_simulate_fmu_runs_with_defaults():
     assert abs(result["alpha_dot"][-1] - 0.02 * 0.01 * 9.81 / 6e-4) < 1e-3
 
 
-def test_only_fmi2_symbols_exported_and_all_present():
-    out = subprocess.run(["nm", "-D", "--defined-only", SO], capture_output=True, text=True,
+def test_only_fmi2_symbols_exported_and_all_present(so):
+    out = subprocess.run(["nm", "-D", "--defined-only", so], capture_output=True, text=True,
                          check=True).stdout
     names = {line.split()[-1] for line in out.splitlines() if line.strip()}
     assert names == set(FMI2_CS_FUNCTIONS)
 
 
-def test_binary_depends_on_libc_and_libm_only():
-    out = subprocess.run(["ldd", SO], capture_output=True, text=True, check=True).stdout
+def test_binary_depends_on_libc_and_libm_only(so):
+    out = subprocess.run(["ldd", so], capture_output=True, text=True, check=True).stdout
     libs = {line.split()[0] for line in out.splitlines() if line.strip()}
     allowed = {"linux-vdso.so.1", "libc.so.6", "libm.so.6", "/lib64/ld-linux-x86-64.so.2"}
     assert libs <= allowed, libs - allowed
 
 
-def test_no_glibc_symbol_newer_than_2_17():
+def test_no_glibc_symbol_newer_than_2_17(so):
     """The manylinux2014 baseline: Debian's static CVODE would pull pow@GLIBC_2.29."""
-    out = subprocess.run(["objdump", "-T", SO], capture_output=True, text=True,
+    out = subprocess.run(["objdump", "-T", so], capture_output=True, text=True,
                          check=True).stdout
     versions = {tuple(int(p) for p in v.split("."))
                 for v in re.findall(r"GLIBC_([0-9.]+)", out)}
@@ -60,11 +65,12 @@ def test_no_glibc_symbol_newer_than_2_17():
         assert re.search(r"\(GLIBC_2\.2\.5\)\s+%s\b" % name, out), name
 
 
-def test_value_references_in_c_agree_with_xml():
+def test_value_references_in_c_agree_with_xml(fmu):
+    """The variable table in the archive's sources/ and the repository's model description."""
     root = ET.parse(os.path.join(REPO, "modelDescription.xml")).getroot()
     xml_vrs = {sv.get("name"): int(sv.get("valueReference"))
                for sv in root.iter("ScalarVariable")}
-    header = open(HEADER).read()
+    header = open(os.path.join(fmu.unzipdir, "sources", "model_variables.h")).read()
     c_vrs = {m.group(1): int(m.group(2))
              for m in re.finditer(r"VR_(\w+) = (\d+),", header)}
     assert c_vrs == xml_vrs

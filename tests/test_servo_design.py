@@ -1,9 +1,9 @@
 """The servo design: the FMU's Routh-Hurwitz check agrees with the frequency-domain analysis
-of scripts/servo_design.py, and the default loop meets its documented margins."""
+of piga_fmu.servo_design, and the default loop meets its documented margins."""
 import numpy as np
 import pytest
 
-import servo_design
+from piga_fmu import servo_design
 from piga_fmu import simulate
 
 

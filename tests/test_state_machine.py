@@ -31,7 +31,7 @@ INST, INIT, SC, SF, TERM, ERR = ("instantiated", "initializationMode", "stepComp
                                  "stepFailed", "terminated", "error")
 STATES = (INST, INIT, SC, SF, TERM, ERR)
 ALL = frozenset(STATES)  # + stepInProgress, stepCanceled, which this FMU never enters
-# The instance-state bits of fmu_src/instance.h, as the FMU writes them into its FMU state.
+# The instance-state bits of fmu_src/core/instance.h, as the FMU writes them into its FMU state.
 STATE_BIT = {INST: 1 << 1, INIT: 1 << 2, SC: 1 << 3, SF: 1 << 5, TERM: 1 << 7, ERR: 1 << 8}
 
 # --- the standard's table, section 4.2.4 (restricted to the reachable states) --------------

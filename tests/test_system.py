@@ -1,5 +1,5 @@
 """BaseMotion, the second FMU behind the same FMI layer, and the SSP system in which it drives
-PIGA (scripts/make_ssp.py), run with fmpy's SSP support."""
+PIGA (piga_fmu.ssp), run with fmpy's SSP support."""
 import os
 import subprocess
 import tempfile
@@ -12,11 +12,10 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssv
 from fmpy.validation import validate_fmu
 
-import make_ssp
+from piga_fmu import ssp
 from piga_fmu import INPUTS, REPO, PigaFmu
 
 BM_FMU = os.path.join(REPO, "build", "BaseMotion.fmu")
-BM_SO = os.path.join(REPO, "build", "fmu_basemotion", "binaries", "linux64", "BaseMotion.so")
 
 
 @pytest.fixture(scope="module")
@@ -49,21 +48,22 @@ def profile_run(fmu, params, n, h, log=None):
 
 def test_basemotion_package(basemotion):
     assert validate_fmu(BM_FMU) == []
-    out = subprocess.run(["nm", "-D", "--defined-only", BM_SO], capture_output=True, text=True,
+    so = os.path.join(basemotion.unzipdir, "binaries", "linux64", "BaseMotion.so")
+    out = subprocess.run(["nm", "-D", "--defined-only", so], capture_output=True, text=True,
                          check=True).stdout
     assert all(line.split()[-1].startswith("fmi2") for line in out.splitlines())
-    libs = subprocess.run(["ldd", BM_SO], capture_output=True, text=True, check=True).stdout
+    libs = subprocess.run(["ldd", so], capture_output=True, text=True, check=True).stdout
     assert {l.split()[0] for l in libs.splitlines()} <= {
         "linux-vdso.so.1", "libc.so.6", "libm.so.6", "/lib64/ld-linux-x86-64.so.2"}
 
 
-@pytest.mark.parametrize("profile", sorted(make_ssp.PROFILES))
+@pytest.mark.parametrize("profile", sorted(ssp.PROFILES))
 def test_profiles_are_mutually_consistent(basemotion, profile):
     """domega is the derivative of omega; gravity, fixed to the Earth, turns in the base frame
     as da/dt = -w x a with w the rate relative to the Earth (Earth rate off here; the Earth
     rate's own turning is checked in closed form below)."""
     h = 1e-3
-    rows = profile_run(basemotion, dict(make_ssp.PROFILES[profile], earth_rate=0.0), 3000, h)
+    rows = profile_run(basemotion, dict(ssp.PROFILES[profile], earth_rate=0.0), 3000, h)
     a, w, dw = rows[:, 0:3], rows[:, 3:6], rows[:, 6:9]
     dw_numeric = (w[2:] - w[:-2]) / (2 * h)
     scale = max(1e-3, np.abs(dw).max())
@@ -72,7 +72,7 @@ def test_profiles_are_mutually_consistent(basemotion, profile):
     # central differences are good to h^2 |d3w/dt3| / 6: 2e-5 relative for the 1.5 Hz sine
     assert np.sort(err)[-3 if ramp_corner else -1] < 1e-4 * scale
     if profile in ("rate_table", "tumble"):
-        g = make_ssp.PROFILES[profile].get("g", 9.80665)
+        g = ssp.PROFILES[profile].get("g", 9.80665)
         np.testing.assert_allclose(np.linalg.norm(a, axis=1), g, rtol=1e-12)
         da_numeric = (a[2:] - a[:-2]) / (2 * h)
         np.testing.assert_allclose(da_numeric, -np.cross(w[1:-1], a[1:-1]), atol=1e-5 * g)
@@ -80,10 +80,10 @@ def test_profiles_are_mutually_consistent(basemotion, profile):
 
 def test_coning_and_tumble_closed_forms(basemotion):
     t = np.cumsum(np.full(1000, 1e-3))
-    rows = profile_run(basemotion, make_ssp.PROFILES["coning"], 1000, 1e-3)
+    rows = profile_run(basemotion, ssp.PROFILES["coning"], 1000, 1e-3)
     np.testing.assert_allclose(rows[:, 4], np.cos(2 * np.pi * t), atol=1e-12)
     np.testing.assert_allclose(rows[:, 5], np.sin(2 * np.pi * t), atol=1e-12)
-    rows = profile_run(basemotion, make_ssp.PROFILES["tumble"], 1000, 1e-3)
+    rows = profile_run(basemotion, ssp.PROFILES["tumble"], 1000, 1e-3)
     np.testing.assert_allclose(rows[:, 0], 9.80665 * np.cos(0.5 * t), rtol=1e-12)
     lat, we = 0.6981317007977318, 7.292115e-5  # Earth rate: Up and North components at t = 0
     assert rows[0, 3] == pytest.approx(we * (np.sin(lat) * np.cos(5e-4) - np.cos(lat) * np.sin(5e-4)))
@@ -120,7 +120,7 @@ def test_basemotion_fmu_state_round_trip(basemotion, log):
 def test_ssp_system_equals_piga_driven_directly(fmu, basemotion):
     """fmpy's SSP master steps every component, then passes outputs on: PIGA's step k gets
     BaseMotion's outputs at t_k (zeros in the first step, before any output was passed)."""
-    path = make_ssp.build("coning", os.path.join(tempfile.mkdtemp(), "system.ssp"))
+    path = ssp.build("coning", os.path.join(tempfile.mkdtemp(), "system.ssp"))
     with tempfile.TemporaryDirectory() as d:
         zipfile.ZipFile(path).extractall(d)
         parameters = read_ssv(os.path.join(d, "resources", "base_motion.ssv"))
@@ -128,13 +128,13 @@ def test_ssp_system_equals_piga_driven_directly(fmu, basemotion):
     # fmpy's master loops while t < stop_time with t += h: stop half a step early for n steps
     system = simulate_ssp(path, stop_time=(n - 0.5) * h, step_size=h, parameter_set=parameters)
 
-    motion = profile_run(basemotion, make_ssp.PROFILES["coning"], n, h)
+    motion = profile_run(basemotion, ssp.PROFILES["coning"], n, h)
     s = fmu.instantiate()
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.exitInitializationMode()
     vrs_in = [fmu.vr[name] for name in INPUTS]
-    vrs_out = [fmu.vr[name] for name in make_ssp.SYSTEM_OUTPUTS]
+    vrs_out = [fmu.vr[name] for name in ssp.SYSTEM_OUTPUTS]
     direct, t = [], 0.0
     for k in range(n):
         s.setReal(vrs_in, list(motion[k - 1]) if k > 0 else [0.0] * len(INPUTS))
@@ -144,7 +144,7 @@ def test_ssp_system_equals_piga_driven_directly(fmu, basemotion):
     s.freeInstance()
     direct = np.array(direct)
     assert len(system) == n
-    for i, name in enumerate(make_ssp.SYSTEM_OUTPUTS):
+    for i, name in enumerate(ssp.SYSTEM_OUTPUTS):
         assert np.array_equal(system[name], direct[:, i]), name
     # and the sensor works in the system: after the start transient, compensation removes
     # most of the coning error of the indicated acceleration

@@ -1,12 +1,10 @@
-#!/usr/bin/env python3
 """Run the SSP system BaseMotion -> PIGA with fmpy's SSP support and plot it.
 
-    python scripts/run_system.py [--profile coning] [--duration 5] [--step 1e-3]
+    piga-fmu system [--profile coning] [--duration 5] [--step 1e-3]
 
 Writes build/report/system_<profile>.png: the base motion BaseMotion produced, the gimbal
 rate, and the indicated and compensated accelerations PIGA reports.
 """
-import argparse
 import os
 import tempfile
 import zipfile
@@ -19,12 +17,12 @@ import numpy as np  # noqa: E402
 from fmpy.ssp.simulation import simulate_ssp  # noqa: E402
 from fmpy.ssp.ssd import read_ssv  # noqa: E402
 
-import make_ssp  # noqa: E402
-from piga_fmu import REPO  # noqa: E402
+from . import ssp  # noqa: E402
+from .paths import REPORT  # noqa: E402
 
 
-def run(profile, duration, step):
-    path = make_ssp.build(profile)
+def run_system(profile, duration, step):
+    path = ssp.build(profile)
     with tempfile.TemporaryDirectory() as d:
         zipfile.ZipFile(path).extractall(d)
         parameters = read_ssv(os.path.join(d, "resources", "base_motion.ssv"))
@@ -60,14 +58,18 @@ def plot(result, profile, path):
     plt.close(f)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--profile", default="coning", choices=sorted(make_ssp.PROFILES))
-    ap.add_argument("--duration", type=float, default=5.0)
-    ap.add_argument("--step", type=float, default=1e-3)
-    ap.add_argument("--out", default=os.path.join(REPO, "build", "report"))
-    args = ap.parse_args(argv)
-    result = run(args.profile, args.duration, args.step)
+def add_arguments(parser):
+    parser.add_argument("--profile", default="coning", choices=sorted(ssp.PROFILES),
+                        help="base-motion profile (default coning)")
+    parser.add_argument("--duration", type=float, default=5.0, help="[s] (default 5)")
+    parser.add_argument("--step", type=float, default=1e-3,
+                        help="[s] communication step (default 1e-3)")
+    parser.add_argument("--out", default=REPORT, help="output directory of the plot")
+
+
+def run(args):
+    """Build and run the system, plot it, print the RMS errors of a_ind and a_comp."""
+    result = run_system(args.profile, args.duration, args.step)
     os.makedirs(args.out, exist_ok=True)
     png = os.path.join(args.out, f"system_{args.profile}.png")
     plot(result, args.profile, png)
@@ -78,6 +80,3 @@ def main(argv=None):
         print(f"{name}: RMS error against a_x0 over the second half {rms:.3e} m/s2")
     print(f"written {png}")
 
-
-if __name__ == "__main__":
-    main()

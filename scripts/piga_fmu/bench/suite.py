@@ -1,132 +1,26 @@
-"""Performance benchmark of the PIGA FMU (a benchmark, not a test: it never fails on a
-target, it reports them). One process, everything on the same scenario:
-
-    a_x0 = 9.81 m/s2, omega_x0 = omega_y0 = omega_z0 = 2 rad/s constant, servo on, default
-    parameters (modelDescription.xml start values), zero initial state, rtol 1e-8,
-    atol = rtol * (1, 1, 1e-3, 1e-2, 1e-4, 1e-3), 100 s simulated (10 s with --quick)
-
-Measured side by side:
-  (a) the FMU through fmpy (scripts/piga_fmu.py's FMU2Slave loop), steps 1e-2, 1e-3, 1e-4 s
-  (b) the FMU through a C master (scripts/bench/bench_driver.c, dlopen, no Python)
-  (c) the reference Python model (scripts/reference_model.py) with scipy solve_ivp, LSODA
-      and BDF, rtol tuned until its error matches the FMU's at the 1e-3 s step
-  (d) bare CVODE on the same right-hand side (scripts/bench/bare_cvode.c, model.c + servo.c
-      compiled directly), CV_NORMAL to each output, and with CVodeSetStopTime per output
-Accuracy of each: max |alpha - alpha_ref| on the 1e-2 s grid, alpha_ref = bare CVODE at
-rtol 1e-12. Then: cost vs simulated time, per-step cost and RSS over 1e7 steps, malloc calls
-inside doStep (LD_PRELOAD interposer), a callgrind profile, and solver experiments.
-
-    .venv/bin/python scripts/bench.py            # full run (~3-5 min on 2 cores)
-    .venv/bin/python scripts/bench.py --quick    # 10 s simulated, 1 repetition (~30 s)
-
-The FMU is snapshotted from build/PIGA.fmu into build/bench/ first (run `make fmu` before,
-or pass --make), and the C programs are compiled from the snapshot's own sources/ (the exact
-model.c/servo.c of the benchmarked binary). Results also go to build/bench/results.json.
-"""
-import argparse
-import hashlib
+"""The whole benchmark run (see piga_fmu.bench): every measurement on the one scenario, the
+tables, the targets, build/bench/results.json."""
 import json
 import os
 import platform
-import re
 import shutil
-import statistics
-import subprocess
-import sys
 import time
-import zipfile
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(HERE)
-sys.path.insert(0, HERE)
-import reference_model as rm  # noqa: E402
-from piga_fmu import PigaFmu, simulate  # noqa: E402
+from .. import reference_model as rm
+from ..driver import PigaFmu
+from ..paths import REPO
+from .callgrind import profile as callgrind_profile
+from .programs import OUT, SHIM, SNAP_FMU, STATS_SO, prepare
+from .runners import (AX, OMEGA, RTOL, SAMPLE, T0, bare, c_driver, fmpy_run, interleaved,
+                      load, log, max_err, median, repeat, scipy_cosim, scipy_run)
 
-BUILD = os.path.join(REPO, "build")
-OUT = os.path.join(BUILD, "bench")
-SNAP_FMU = os.path.join(OUT, "PIGA.fmu")
-SNAP_DIR = os.path.join(OUT, "fmu")
-SNAP_SO = os.path.join(SNAP_DIR, "binaries", "linux64", "PIGA.so")
-SNAP_SRC = os.path.join(SNAP_DIR, "sources")
-DRIVER = os.path.join(OUT, "bench_driver")
-BARE = os.path.join(OUT, "bare_cvode")
-SHIM = os.path.join(OUT, "malloc_count.so")
-STATS_SO = os.path.join(OUT, "PIGA_stats.so")   # instrumented rebuild: CVODE counters only
-SUNDIALS = ["-Wl,-Bstatic", "-lsundials_cvode", "-lsundials_sunlinsoldense",
-            "-lsundials_sunmatrixdense", "-lsundials_nvecserial", "-Wl,-Bdynamic"]
-
-AX, OMEGA = 9.81, (2.0, 2.0, 2.0)
-INPUTS = {"a_x0": AX, "omega_x0": OMEGA[0], "omega_y0": OMEGA[1], "omega_z0": OMEGA[2]}
-RTOL = 1e-8
-NOMINAL = np.array([1.0, 1.0, 1e-3, 1e-2, 1e-4, 1e-3])   # as STATE_NOMINAL in model.c
 STEPS = (1e-2, 1e-3, 1e-4)
-SAMPLE = 1e-2                 # accuracy grid
 REF_RTOL = 1e-12
 # from looser than the FMU's rtol down: the loosest rung that matches the FMU's accuracy wins
 SCIPY_LADDER = (1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 3e-10, 1e-10, 3e-11, 1e-11, 3e-12)
 SCIPY_MATCH = 1.5             # scipy error may be up to this factor above the FMU's
-T0 = time.perf_counter()
-
-
-def log(msg):
-    print(f"[{time.perf_counter() - T0:6.1f} s] {msg}", flush=True)
-
-
-def load():
-    return "%.2f" % os.getloadavg()[0]
-
-
-def run(cmd, env=None):
-    r = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    if r.returncode != 0:
-        raise SystemExit(f"command failed ({r.returncode}): {' '.join(cmd)}\n{r.stderr}")
-    return r
-
-
-def run_json(cmd, env=None):
-    return json.loads(run(cmd, env).stdout.strip().splitlines()[-1])
-
-
-def median(xs):
-    return statistics.median(xs)
-
-
-# --- preparation --------------------------------------------------------------------------
-def prepare(make):
-    if make:
-        log("make fmu")
-        run(["make", "-s", "-C", REPO, "fmu"])
-    src = os.path.join(BUILD, "PIGA.fmu")
-    if not os.path.exists(src):
-        raise SystemExit("build/PIGA.fmu not found: run `make fmu` first (or pass --make)")
-    os.makedirs(OUT, exist_ok=True)
-    shutil.copyfile(src, SNAP_FMU)  # a snapshot: a rebuild during the run cannot disturb it
-    shutil.rmtree(SNAP_DIR, ignore_errors=True)
-    with zipfile.ZipFile(SNAP_FMU) as z:
-        z.extractall(SNAP_DIR)
-    os.chmod(SNAP_SO, 0o755)
-    with open(SNAP_SO, "rb") as f:
-        so_md5 = hashlib.md5(f.read()).hexdigest()
-    fmi = os.path.join(os.path.dirname(__import__("fmpy").__file__), "c-code")
-    bench_src = os.path.join(HERE, "bench")
-    log(f"snapshot {os.path.relpath(SNAP_FMU, REPO)} (PIGA.so md5 {so_md5[:12]}); compiling "
-        "C programs with gcc -O2")
-    run(["gcc", "-O2", "-std=c11", "-Wall", "-Wextra", f"-I{fmi}", f"-I{SNAP_SRC}", "-o",
-         DRIVER, os.path.join(bench_src, "bench_driver.c"), "-ldl", "-lm"])
-    run(["gcc", "-O2", "-std=c11", "-Wall", "-Wextra", f"-I{SNAP_SRC}", "-o", BARE,
-         os.path.join(bench_src, "bare_cvode.c"), os.path.join(SNAP_SRC, "model.c"),
-         os.path.join(SNAP_SRC, "servo.c"), os.path.join(SNAP_SRC, "dq_jacobian.c")]
-        + SUNDIALS + ["-lm", "-ldl"])
-    run(["gcc", "-O2", "-shared", "-fPIC", "-Wall", "-o", SHIM,
-         os.path.join(bench_src, "malloc_count.c")])
-    # The FMU's own sources plus fmu_stats.c (exports bench_fmu_stats), flags as the Makefile.
-    fmu_c = sorted(os.path.join(SNAP_SRC, f) for f in os.listdir(SNAP_SRC) if f.endswith(".c"))
-    run(["gcc", "-O2", "-std=c11", "-fPIC", "-fvisibility=hidden", "-shared", f"-I{fmi}",
-         f"-I{SNAP_SRC}", "-o", STATS_SO] + fmu_c + [os.path.join(bench_src, "fmu_stats.c"),
-         "-Wl,--no-undefined"] + SUNDIALS + ["-lm"])
-    return so_md5
 
 
 def cpu_model():
@@ -149,118 +43,6 @@ def fmu_parameters():
         if v.causality == "parameter" and v.name in rm.PARAMS_DEFAULT:
             p[v.name] = v.start in ("true", "1", True) if v.type == "Boolean" else float(v.start)
     return p
-
-
-# --- runners: each returns a dict with wall_s and alpha (on the 1e-2 s grid) ---------------
-def alpha_file(tag):
-    return os.path.join(OUT, f"alpha_{tag}.txt")
-
-
-def c_driver(step, t_end, extra=(), env=None, tag=None, so=SNAP_SO):
-    cmd = [DRIVER, "--so", so, "--step", repr(step), "--tend", repr(t_end),
-           "--rtol", repr(RTOL), "--ax", repr(AX), "--omega", ",".join(map(repr, OMEGA)),
-           "--sample-step", repr(SAMPLE)] + list(extra)
-    return run_with_alpha(cmd, env, tag)
-
-
-def run_with_alpha(cmd, env, tag):
-    """Run a C program; with a tag, also have it write alpha samples and load them."""
-    if tag:
-        cmd = cmd + ["--alpha-out", alpha_file(tag)]
-    r = run_json(cmd, env)
-    if tag:
-        r["alpha"] = np.loadtxt(alpha_file(tag))
-    return r
-
-
-def bare(out_step, t_end, mode, rtol=RTOL, extra=(), env=None, tag=None):
-    cmd = [BARE, "--mode", mode, "--out-step", repr(out_step), "--tend", repr(t_end),
-           "--rtol", repr(rtol), "--ax", repr(AX), "--omega", ",".join(map(repr, OMEGA)),
-           "--sample-step", repr(max(SAMPLE, out_step))] + list(extra)
-    return run_with_alpha(cmd, env, tag)
-
-
-def fmpy_run(fmu, step, t_end):
-    slave = fmu.instantiate()
-    try:
-        t0 = time.perf_counter()
-        res = simulate(fmu, t_end, step=step, inputs=INPUTS, rtol=RTOL, outputs=("alpha",),
-                       instance=slave)
-        wall = time.perf_counter() - t0
-    finally:
-        slave.freeInstance()
-    every = int(round(SAMPLE / step))
-    return {"wall_s": wall, "alpha": res["alpha"][::every]}
-
-
-def scipy_run(method, rtol, t_end, params, step=1e-3):
-    from scipy.integrate import solve_ivp
-    inputs = rm.constant_inputs(a0=(AX, 0.0, 0.0), w0=OMEGA)
-    n = int(round(t_end / step))
-    t_eval = np.arange(n + 1) * step
-    p = rm._p(params)
-    t0 = time.perf_counter()
-    sol = solve_ivp(rm.rhs, (0.0, t_end), np.zeros(6), method=method, t_eval=t_eval,
-                    rtol=rtol, atol=rtol * NOMINAL, args=(p, inputs))
-    wall = time.perf_counter() - t0
-    if not sol.success:
-        raise SystemExit(f"solve_ivp {method} failed: {sol.message}")
-    every = int(round(SAMPLE / step))
-    return {"wall_s": wall, "alpha": sol.y[0][::every], "rhs_evals": int(sol.nfev),
-            "jac_evals": int(sol.njev), "rtol": rtol}
-
-
-def scipy_cosim(method, rtol, t_end, params, step=1e-3):
-    """The reference model used the way a master uses the FMU: one solve_ivp per
-    communication step, restarted from the previous end state."""
-    from scipy.integrate import solve_ivp
-    inputs = rm.constant_inputs(a0=(AX, 0.0, 0.0), w0=OMEGA)
-    p = rm._p(params)
-    y = np.zeros(6)
-    n = int(round(t_end / step))
-    nfev = 0
-    t0 = time.perf_counter()
-    for k in range(n):
-        sol = solve_ivp(rm.rhs, (k * step, (k + 1) * step), y, method=method, rtol=rtol,
-                        atol=rtol * NOMINAL, args=(p, inputs))
-        y = sol.y[:, -1]
-        nfev += sol.nfev
-    return {"wall_s": time.perf_counter() - t0, "rhs_evals": nfev, "n": n}
-
-
-def interleaved(fns, reps):
-    """Run the measurements of fns (name -> fn) round-robin, reps times each, so that a
-    change of machine load during the run hits all of them alike; median wall time."""
-    runs = {k: [] for k in fns}
-    for i in range(reps):
-        for k, fn in fns.items():
-            runs[k].append(fn())
-        log("  rep %d/%d: %s (load %s)" % (i + 1, reps, ", ".join(
-            f"{k} {v[-1]['wall_s']:.4f} s" for k, v in runs.items()), load()))
-    out = {}
-    for k, v in runs.items():
-        out[k] = dict(v[-1])
-        out[k]["walls"] = [r["wall_s"] for r in v]
-        out[k]["wall_s"] = median(out[k]["walls"])
-    return out
-
-
-def repeat(fn, reps, what):
-    runs = []
-    for i in range(reps):
-        runs.append(fn())
-        log(f"  {what}: rep {i + 1}/{reps} {runs[-1]['wall_s']:.4f} s (load {load()})")
-    best = dict(runs[-1])
-    best["walls"] = [r["wall_s"] for r in runs]
-    best["wall_s"] = median(best["walls"])
-    return best
-
-
-def max_err(alpha, ref):
-    n = min(len(alpha), len(ref))
-    if len(alpha) != len(ref):
-        log(f"  warning: {len(alpha)} vs {len(ref)} accuracy samples")
-    return float(np.max(np.abs(np.asarray(alpha[:n]) - ref[:n])))
 
 
 # --- time-varying inputs -------------------------------------------------------------------
@@ -290,56 +72,18 @@ def varying_inputs(quick):
     return out
 
 
-# --- callgrind -----------------------------------------------------------------------------
-LINE = re.compile(r"^\s*([\d,]+)\s+\(\s*[\d.]+%\)\s+(<|\*|>)?\s*(.*?)(?:\s+\(([\d,]+)x\))?"
-                  r"(?:\s+\[(.*)\])?\s*$")
-
-
-def fname(s):
-    return s.split(":", 1)[1] if ":" in s else s
-
-
-def callgrind(cmd, tag):
-    """Run cmd under callgrind; returns self and inclusive Ir per function and call counts."""
-    out = os.path.join(OUT, f"callgrind.{tag}.out")
-    run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}"] + cmd)
-    def annotate(*opts):
-        return run(["callgrind_annotate", "--threshold=100"] + list(opts) + [out]).stdout
-    self_ir, incl_ir, calls = {}, {}, {}
-    total = 0
-    for text, table in ((annotate(), self_ir), (annotate("--inclusive=yes"), incl_ir)):
-        for line in text.splitlines():
-            if "PROGRAM TOTALS" in line:
-                total = int(line.split()[0].replace(",", ""))
-                continue
-            m = LINE.match(line)
-            if m and not m.group(2) and m.group(3):
-                name = fname(m.group(3))
-                table[name] = table.get(name, 0) + int(m.group(1).replace(",", ""))
-    pending = 0
-    for line in annotate("--tree=caller").splitlines():
-        m = LINE.match(line)
-        if not m:
-            pending = 0
-            continue
-        if m.group(2) == "<" and m.group(4):
-            pending += int(m.group(4).replace(",", ""))
-        elif m.group(2) == "*":
-            name = fname(m.group(3))
-            calls[name] = calls.get(name, 0) + pending
-            pending = 0
-    return {"total": total, "self": self_ir, "incl": incl_ir, "calls": calls, "file": out}
-
-
 # --- main ----------------------------------------------------------------------------------
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="10 s simulated, 1 repetition")
-    ap.add_argument("--reps", type=int, default=None, help="repetitions (default 3; C 5)")
-    ap.add_argument("--make", action="store_true", help="run `make fmu` first")
-    ap.add_argument("--no-profile", action="store_true", help="skip the valgrind parts")
-    ap.add_argument("--json", default=os.path.join(OUT, "results.json"))
-    args = ap.parse_args()
+def add_arguments(parser):
+    parser.add_argument("--quick", action="store_true", help="10 s simulated, 1 repetition")
+    parser.add_argument("--reps", type=int, default=None, help="repetitions (default 3; C 5)")
+    parser.add_argument("--make", action="store_true", help="run `make fmu` first")
+    parser.add_argument("--no-profile", action="store_true", help="skip the valgrind parts")
+    parser.add_argument("--json", default=os.path.join(OUT, "results.json"),
+                        help="results file (default build/bench/results.json)")
+
+
+def run(args):
+    """The whole benchmark: measurements, tables, targets, results file."""
     quick = args.quick
     t_end = 10.0 if quick else 100.0
     reps = args.reps or (1 if quick else 3)
@@ -349,7 +93,7 @@ def main():
 
     log(f"piga-fmu benchmark: {t_end:g} s simulated, {reps} repetitions ({c_reps} for C), "
         f"{os.cpu_count()} CPUs ({cpu_model()}), load {load()}")
-    so_md5 = prepare(args.make)
+    so_md5 = prepare(args.make, log)
     params = fmu_parameters()
     R = {"t_end": t_end, "reps": reps, "c_reps": c_reps, "so_md5": so_md5,
          "cpu": cpu_model(), "ncpu": os.cpu_count(),
@@ -619,68 +363,7 @@ def main():
 
     # Profile.
     if profile:
-        T_prof = 2.0 if quick else 10.0
-        log(f"callgrind: C driver, bare stop-time and bare CV_NORMAL, {T_prof:g} s at 1e-3")
-        common = ["--tend", repr(T_prof), "--rtol", repr(RTOL)]
-        cg = callgrind([DRIVER, "--so", SNAP_SO, "--step", "1e-3", "--mem-samples", "1"]
-                       + common, "driver")
-        cgs = callgrind([BARE, "--mode", "stoptime", "--out-step", "1e-3"] + common, "bare_st")
-        cgn = callgrind([BARE, "--mode", "normal", "--out-step", "1e-3"] + common, "bare_nm")
-        inc, c = cg["incl"], cg["calls"]
-        fmi_ir = sum(inc.get(f, 0) for f in ("fmi2DoStep", "fmi2SetReal", "fmi2GetReal"))
-        n_prof = int(round(T_prof / 1e-3))
-        top_self = sorted(cg["self"].items(), key=lambda kv: -kv[1])[:15]
-        prof = {
-            "t_end": T_prof, "n_steps": n_prof, "total_ir": cg["total"],
-            "fmi_ir_per_step": fmi_ir / n_prof,
-            # bare runs: the whole output loop (CVode and the observables), as main
-            "bare_st_ir_per_step": cgs["incl"].get("main", 0) / n_prof,
-            "bare_nm_ir_per_step": cgn["incl"].get("main", 0) / n_prof,
-            "top_self": [(k, v, 100.0 * v / fmi_ir) for k, v in top_self],
-            "share": {k: 100.0 * inc.get(k, 0) / fmi_ir for k in
-                      ("solver_advance", "CVode", "cvStep", "cvNls", "cvLsSetup",
-                       "cvLsDenseDQJac", "cvode_rhs", "piga_derivatives", "cvPredict",
-                       "cvCompleteStep", "cvRescale", "CVodeGetDky", "fmi2SetReal",
-                       "fmi2GetReal", "SUNRpowerR")},
-            "calls": {k: c.get(k, 0) for k in
-                      ("fmi2DoStep", "CVode", "cvStep", "CVodeReInit", "cvode_rhs",
-                       "cvLsDenseDQJac", "cvLsSetup", "SUNLinSolSetup_Dense",
-                       "N_VCloneEmpty_Serial", "cvHin")},
-        }
-        prof["fmi_layer_share"] = 100.0 * (fmi_ir - inc.get("solver_advance", 0)) / fmi_ir
-        # The changing-input path: CVodeReInit in every doStep.
-        T_sine = 0.5 if quick else 2.0
-        cgv = callgrind([DRIVER, "--so", SNAP_SO, "--step", "1e-3", "--mem-samples", "1",
-                         "--sine", "0.5,1", "--tend", repr(T_sine), "--rtol", repr(RTOL)],
-                        "driver_sine")
-        incv = cgv["incl"]
-        fmi_v = sum(incv.get(f, 0) for f in ("fmi2DoStep", "fmi2SetReal", "fmi2GetReal"))
-        n_v = int(round(T_sine / 1e-3))
-        prof["sine"] = {
-            "t_end": T_sine, "ir_per_step": fmi_v / n_v,
-            "share": {k: 100.0 * incv.get(k, 0) / fmi_v for k in
-                      ("CVodeReInit", "cvHin", "cvStep", "cvLsSetup", "cvLsDenseDQJac",
-                       "cvode_rhs", "malloc", "free")},
-            "calls": {k: cgv["calls"].get(k, 0) for k in
-                      ("fmi2DoStep", "CVodeReInit", "cvHin", "cvStep", "cvode_rhs",
-                       "cvLsDenseDQJac")}}
-        R["profile"] = prof
-        print(f"callgrind, {n_prof} doSteps: Ir per doStep (fmi2DoStep+SetReal+GetReal) "
-              f"{prof['fmi_ir_per_step']:.0f}; bare CVode with stop time "
-              f"{prof['bare_st_ir_per_step']:.0f}; bare CV_NORMAL "
-              f"{prof['bare_nm_ir_per_step']:.0f} per output")
-        print("call counts: " + ", ".join(f"{k} {v}" for k, v in prof["calls"].items()))
-        print("inclusive share of the FMI calls [%]: " + ", ".join(
-            f"{k} {v:.1f}" for k, v in prof["share"].items()))
-        print(f"FMI layer itself (outside solver_advance): {prof['fmi_layer_share']:.1f} %")
-        print("top self cost:")
-        for k, v, pct in prof["top_self"]:
-            print(f"  {pct:5.1f} %  {k}")
-        sv = prof["sine"]
-        print(f"changing inputs (--sine, {sv['t_end']:g} s): Ir per doStep {sv['ir_per_step']:.0f}; "
-              "calls: " + ", ".join(f"{k} {v}" for k, v in sv["calls"].items()))
-        print("  inclusive share [%]: " + ", ".join(f"{k} {v:.1f}" for k, v in
-                                                  sv["share"].items()))
+        R["profile"] = callgrind_profile(quick)
     else:
         log("valgrind not available or --no-profile: profile skipped")
 
@@ -718,6 +401,3 @@ def main():
         json.dump(R, f, indent=1, default=float)
     log(f"done in {R['elapsed_s']:.0f} s; results in {os.path.relpath(args.json, REPO)}")
 
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,5 @@
-"""Drive build/PIGA.fmu through fmpy's low-level FMU2Slave: one place that knows how to
-instantiate, parameterise, step and read the FMU, shared by the scenario scripts and tests."""
-import os
+"""Drive PIGA.fmu through fmpy's low-level FMU2Slave: one place that knows how to
+instantiate, parameterise, step and read the FMU, shared by the tools and the tests."""
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -11,8 +10,7 @@ from fmpy import calloc, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_FMU = os.path.join(REPO, "build", "PIGA.fmu")
+from .paths import DEFAULT_FMU
 
 INPUTS = ("a_x0", "a_y0", "a_z0", "omega_x0", "omega_y0", "omega_z0",
           "domega_x0", "domega_y0", "domega_z0")

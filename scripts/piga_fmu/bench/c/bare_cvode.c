@@ -1,9 +1,9 @@
 /* Bare CVODE on the PIGA right-hand side, with no FMI layer: the benchmark's baseline.
  *
- * Compiled by scripts/bench.py together with fmu_src/model.c, servo.c and dq_jacobian.c (the
- * same piga_derivatives and Jacobian the FMU uses) and linked against the same static SUNDIALS
- * libraries.
- * The integrator is set up as fmu_src/solver.c does it (BDF, dense direct solver,
+ * Compiled by piga_fmu.bench together with the Makefile's PIGA_DYNAMICS_SOURCES (model.c,
+ * servo.c, base_rate_hold.c, dq_jacobian.c of fmu_src/piga/: the same piga_derivatives and
+ * Jacobian the FMU uses) and linked against the same static SUNDIALS libraries.
+ * The integrator is set up as fmu_src/piga/solver.c does it (BDF, dense direct solver,
  * difference-quotient Jacobian, the error weights of piga_error_weights), so the only
  * differences from the FMU are the ones chosen on the command line:
  *
@@ -105,7 +105,7 @@ static int dq_rhs(double t, const double *y, double *ydot, void *data)
     return rhs_values(t, y, ydot, data);
 }
 
-/* The FMU's Jacobian (fmu_src/dq_jacobian.c): cvLsDenseDQJac's difference quotient without
+/* The FMU's Jacobian (fmu_src/piga/dq_jacobian.c): cvLsDenseDQJac's difference quotient without
  * its per-call N_VCloneEmpty/N_VDestroy. */
 static int user_dq_jac(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data,
                        N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)

@@ -1,8 +1,7 @@
-#!/usr/bin/env python3
 """Linear analysis of the PIGA servo loop (docs/servo.md): the loop transfer function of the
-gimbals linearised about beta = 0 with the compensator of fmu_src/servo.c, its crossover, gain
+gimbals linearised about beta = 0 with the compensator of fmu_src/piga/servo.c, its crossover, gain
 and phase margins and closed-loop poles, computed for the parameters in modelDescription.xml
-(or overrides given as name=value arguments).
+(or overrides given as name=value arguments: `piga-fmu servo-design servo_kp=0.2`).
 
 Linearised plant (no base motion, beta small, outer inertia J_a = J_X1 + I_X2, inertial
 coupling M12 = e_x1.I2.e_y2 = -J_X2Y2 of the mass matrix at beta = 0):
@@ -16,17 +15,17 @@ and the compensator M_D = K(s) beta with K(s) = kp + ki/s + kd s/(tau s + 1).
 Loop transfer L = K G; closed loop stable iff all roots of num(K) num(G) + den(K) den(G) have
 negative real parts.
 """
-import sys
+import argparse
+import os
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parent.parent
+from .paths import REPO
 
 
 def default_parameters():
-    root = ET.parse(REPO / "modelDescription.xml").getroot()
+    root = ET.parse(os.path.join(REPO, "modelDescription.xml")).getroot()
     values = {}
     for sv in root.iter("ScalarVariable"):
         real = sv.find("Real")
@@ -89,11 +88,24 @@ def analyse(p):
     )
 
 
-def main(argv):
+def parameter_override(text):
+    """argparse type of a name=value argument."""
+    name, sep, value = text.partition("=")
+    try:
+        return name, float(value if sep else "")
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not name=value with a number: {text!r}") from None
+
+
+def add_arguments(parser):
+    parser.add_argument("overrides", nargs="*", type=parameter_override, metavar="name=value",
+                        help="parameter values instead of modelDescription.xml's start values")
+
+
+def run(args):
+    """Print the loop's figures; exit status 1 if the closed loop is unstable."""
     p = default_parameters()
-    for arg in argv:
-        name, value = arg.split("=")
-        p[name] = float(value)
+    p.update(args.overrides)
     r = analyse(p)
     print(f"nutation frequency H/sqrt(J_a I_Y2)  {r['nutation']:.3f} rad/s")
     print(f"crossover frequency                 {r['crossover']:.1f} rad/s")
@@ -108,6 +120,3 @@ def main(argv):
     print("closed loop stable:", r["stable"])
     return 0 if r["stable"] else 1
 
-
-if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))

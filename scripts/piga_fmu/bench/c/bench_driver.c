@@ -1,5 +1,5 @@
 /* Co-simulation master in C for the PIGA FMU: dlopens PIGA.so and runs it with no Python in
- * the loop, doing per communication step exactly what scripts/piga_fmu.py's simulate() does
+ * the loop, doing per communication step exactly what piga_fmu.driver.simulate() does
  * through fmpy: fmi2SetReal(inputs), fmi2GetReal(7 outputs), fmi2DoStep.
  *
  *   bench_driver --so build/fmu/binaries/linux64/PIGA.so [--step 1e-3] [--tend 100]
@@ -22,9 +22,9 @@
  *                 -1 without it
  *   cvode_*       CVODE's counters (steps, RHS evaluations without the Jacobian's, Jacobian
  *                 evaluations, re-initialisations) when the library is the instrumented
- *                 build PIGA_stats.so (scripts/bench/fmu_stats.c); -1 for the real FMU
+ *                 build PIGA_stats.so (bench/c/fmu_stats.c); -1 for the real FMU
  *
- * The FMU's VRs and GUID come from the generated header piga_variables.h; scripts/bench.py
+ * The FMU's VRs and GUID come from the generated header piga_variables.h; piga_fmu.bench
  * compiles the driver against the sources/ directory of the FMU it benchmarks, so the two
  * always match.
  */

@@ -2,8 +2,8 @@
 
 Builds the FMU sources of an earlier git revision (default: baf2c9d, the last one that
 integrated the gimbal rates and restarted CVODE at every changing input) and of the working
-tree, each as a plain PIGA.so and as the counting build (scripts/bench/fmu_stats.c), and
-runs both with the C master scripts/bench/bench_driver.c:
+tree, each as a plain PIGA.so and as the counting build (bench/c/fmu_stats.c), and runs both
+with the C master bench/c/bench_driver.c:
 
   constant  a_x0 = g, base rate (2, 2, 2) rad/s, 100 s, step 1e-3, rtol 1e-8
   sine      the same plus omega_y0 += 0.5 sin(2 pi 1.5 t) with its derivative, 10 s
@@ -12,9 +12,11 @@ Wall times are medians of interleaved repetitions; errors are max |alpha - alpha
 1e-2 s grid against the working tree's own tight run (rtol 1e-12; for the sine also step
 1e-5), so both revisions are measured against the same reference. Prints a markdown table.
 
-  .venv/bin/python scripts/bench_versions.py [--before REV] [--reps 5] [--quick]
+  piga-fmu bench-versions [--before REV] [--reps 5] [--quick]
+
+A tree whose Makefile prints its build (`make print-PIGA_SOURCES`, piga_fmu.build_info) is
+built from what it prints; an older one has the flat layout of fmu_src/*.c.
 """
-import argparse
 import json
 import os
 import shutil
@@ -24,17 +26,17 @@ import sys
 
 import numpy as np
 
-from bench import SUNDIALS, run as run_checked
+from .bench.programs import (build_driver, build_fmu_library, build_malloc_shim, check_run,
+                             link_flags)
+from .build_info import MakeVariableError, make_variable, static_sundials
+from .paths import BUILD, REPO
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(HERE)
-OUT = os.path.join(REPO, "build", "bench_versions")
-FMI = os.path.join(os.path.dirname(__import__("fmpy").__file__), "c-code")
+OUT = os.path.join(BUILD, "bench_versions")
 SINE = ["--sine", "0.5,1.5"]
 
 
-def run(cmd, env=None):
-    return run_checked(cmd, env).stdout
+def output(cmd, env=None):
+    return check_run(cmd, env).stdout
 
 
 def source_tree(rev):
@@ -42,38 +44,48 @@ def source_tree(rev):
     dest = os.path.join(OUT, f"src_{rev}")
     if not os.path.isdir(dest):
         os.makedirs(dest)
-        archive = subprocess.run(["git", "-C", REPO, "archive", rev, "fmu_src", "scripts",
-                                  "modelDescription.xml"], capture_output=True, check=True)
+        archive = subprocess.run(["git", "-C", REPO, "archive", rev], capture_output=True,
+                                 check=True)
         subprocess.run(["tar", "-x", "-C", dest], input=archive.stdout, check=True)
+        # the tree's Makefile takes the FMI headers from fmpy in .venv: the one running here
+        os.symlink(sys.prefix, os.path.join(dest, ".venv"))
     return dest
+
+
+def tree_build(tree, name):
+    """Sources, preprocessor flags and link flags of PIGA.so in tree."""
+    try:
+        sources = make_variable("PIGA_SOURCES", tree) + make_variable("PLATFORM_SOURCES", tree)
+    except MakeVariableError:
+        sources = []
+    if sources:
+        check_run(["make", "-s", "-C", tree, "fmu"])  # the generated variable table
+        return sources, make_variable("PIGA_CPPFLAGS", tree), link_flags(tree)
+    # the flat layout of older revisions: fmu_src/*.c, the table from scripts/gen_variables.py
+    gen = os.path.join(OUT, f"gen_{name}")
+    output([sys.executable, os.path.join(tree, "scripts", "gen_variables.py"),
+         os.path.join(tree, "modelDescription.xml"), gen])
+    fmu_src = os.path.join(tree, "fmu_src")
+    sources = sorted(os.path.join(fmu_src, f) for f in os.listdir(fmu_src) if f.endswith(".c"))
+    wrap = ["-Wl,--wrap=pow", "-Wl,--wrap=log"]  # glibc_compat.c, as that Makefile links it
+    return sources, [f"-I{gen}", f"-I{fmu_src}"], static_sundials() + wrap + ["-lm"]
 
 
 def build(tree, name):
     """PIGA.so and PIGA_stats.so of the FMU sources in tree."""
-    gen = os.path.join(OUT, f"gen_{name}")
-    run([sys.executable, os.path.join(tree, "scripts", "gen_variables.py"),
-         os.path.join(tree, "modelDescription.xml"), gen])
-    fmu_src = os.path.join(tree, "fmu_src")
-    src = sorted(os.path.join(fmu_src, f) for f in os.listdir(fmu_src) if f.endswith(".c"))
-    flags = ["gcc", "-O2", "-std=c11", "-fPIC", "-fvisibility=hidden", "-shared", f"-I{FMI}",
-             f"-I{gen}", f"-I{os.path.join(tree, 'fmu_src')}"]
-    wrap = ["-Wl,--wrap=pow", "-Wl,--wrap=log"]  # glibc_compat.c, as the Makefile links it
+    sources, cppflags, ldflags = tree_build(tree, name)
     so = os.path.join(OUT, f"PIGA_{name}.so")
     stats = os.path.join(OUT, f"PIGA_stats_{name}.so")
-    run(flags + ["-o", so] + src + SUNDIALS + wrap + ["-lm"])
-    run(flags + ["-o", stats] + src + [os.path.join(REPO, "scripts", "bench", "fmu_stats.c")]
-        + SUNDIALS + wrap + ["-lm"])
-    return {"so": so, "stats": stats, "gen": gen}
+    build_fmu_library(so, sources, cppflags, ldflags)
+    build_fmu_library(stats, sources, cppflags, ldflags, stats=True)
+    return {"so": so, "stats": stats, "cppflags": cppflags}
 
 
-def driver(gen):
+def driver(cppflags):
     exe = os.path.join(OUT, "bench_driver")
-    run(["gcc", "-O2", "-std=c11", f"-I{FMI}", f"-I{gen}", f"-I{os.path.join(REPO, 'fmu_src')}",
-         f"-I{os.path.join(REPO, 'scripts', 'bench')}", "-o", exe,
-         os.path.join(REPO, "scripts", "bench", "bench_driver.c"), "-ldl", "-lm"])
+    build_driver(exe, cppflags)
     shim = os.path.join(OUT, "malloc_count.so")
-    run(["gcc", "-O2", "-shared", "-fPIC", "-o", shim,
-         os.path.join(REPO, "scripts", "bench", "malloc_count.c")])
+    build_malloc_shim(shim)
     return exe, shim
 
 
@@ -82,18 +94,20 @@ def drive(exe, so, t_end, rtol, extra=(), step=1e-3, env=None, alpha=None):
            "--sample-step", "1e-2", *extra]
     if alpha:
         cmd += ["--alpha-out", alpha]
-    r = json.loads(run(cmd, env=env).strip().splitlines()[-1])
+    r = json.loads(output(cmd, env=env).strip().splitlines()[-1])
     if alpha:
         r["alpha"] = np.loadtxt(alpha)
     return r
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--before", default="baf2c9d")
-    ap.add_argument("--reps", type=int, default=5)
-    ap.add_argument("--quick", action="store_true", help="10 s constant, 2 s sine")
-    args = ap.parse_args()
+def add_arguments(parser):
+    parser.add_argument("--before", default="baf2c9d", help="earlier revision (default baf2c9d)")
+    parser.add_argument("--reps", type=int, default=5, help="repetitions (default 5)")
+    parser.add_argument("--quick", action="store_true", help="10 s constant, 2 s sine")
+
+
+def run(args):
+    """Build both revisions, measure, print the table, write results.json."""
     os.makedirs(OUT, exist_ok=True)
     t_const, t_sine = (10.0, 2.0) if args.quick else (100.0, 10.0)
     before_tree = source_tree(args.before)
@@ -102,7 +116,7 @@ def main():
             print(f"note: {f} differs between {args.before} and the working tree; the driver "
                   "uses the working tree's value references")
     builds = {args.before: build(before_tree, "before"), "working tree": build(REPO, "after")}
-    exe, shim = driver(builds["working tree"]["gen"])
+    exe, shim = driver(builds["working tree"]["cppflags"])
     after = builds["working tree"]["so"]
     print(f"reference runs (working tree, rtol 1e-12): constant {t_const:g} s, sine {t_sine:g} s "
           "at step 1e-5", flush=True)
@@ -144,7 +158,3 @@ def main():
         json.dump(rows, f, indent=1)
     if not args.quick:
         shutil.rmtree(os.path.join(OUT, f"src_{args.before}"), ignore_errors=True)
-
-
-if __name__ == "__main__":
-    main()

@@ -1,4 +1,4 @@
-/* Benchmark-only instrumentation, never part of the FMU: compiled by scripts/bench.py
+/* Benchmark-only instrumentation, never part of the FMU: compiled by piga_fmu.bench
  * together with the FMU's own sources (from the snapshot's sources/ directory) into
  * build/bench/PIGA_stats.so, which exports, besides the fmi2* API, this one function so that
  * bench_driver can report the CVODE work counters (solver_stats in solver.c) of the FMU it

@@ -20,7 +20,7 @@ Units: SI. Inputs a [m/s2], w [rad/s], dw [rad/s2] are base-frame components.
 """
 import numpy as np
 
-from reference_model import PARAMS_DEFAULT
+from .reference_model import PARAMS_DEFAULT
 
 # The inputs of the expansion, in this order.
 INPUT_NAMES = ("a_x", "a_y", "a_z", "w_x", "w_y", "w_z", "dw_x", "dw_y", "dw_z", "M_Y2R")

@@ -1,18 +1,16 @@
-#!/usr/bin/env python3
 """Build build/PIGA_on_BaseMotion.ssp: an SSP 1.0 system (the Modelica Association's System
 Structure and Parameterization format) in which BaseMotion.fmu drives the nine base-motion
 inputs of PIGA.fmu, with the base-motion profile in a parameter set (resources/*.ssv).
 
-    python scripts/make_ssp.py [--profile coning|tumble|sine|rate_table|constant]
+    piga-fmu ssp [--profile coning|tumble|sine|rate_table|constant] [--out PATH]
 """
-import argparse
 import os
 import sys
 import zipfile
 
-from piga_fmu import INPUTS, REPO
+from .driver import INPUTS
+from .paths import BUILD
 
-BUILD = os.path.join(REPO, "build")
 SSP = os.path.join(BUILD, "PIGA_on_BaseMotion.ssp")
 SYSTEM_OUTPUTS = ("alpha", "alpha_dot", "beta", "a_ind", "a_comp", "dV_ind")
 
@@ -105,12 +103,11 @@ def build(profile="coning", path=SSP):
     return path
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--profile", default="coning", choices=sorted(PROFILES))
-    args = ap.parse_args(argv)
-    print(f"written {build(args.profile)}")
+def add_arguments(parser):
+    parser.add_argument("--profile", default="coning", choices=sorted(PROFILES),
+                        help="base-motion profile (default coning)")
+    parser.add_argument("--out", default=SSP, help="the .ssp to write (default %(default)s)")
 
 
-if __name__ == "__main__":
-    main()
+def run(args):
+    print(f"written {build(args.profile, args.out)}")

@@ -1,9 +1,9 @@
 """Reference (numpy/scipy) implementation of the PIGA equations of motion
-derived in scripts/derive_eom.py (see scripts/derived_eom.md).
+derived in piga_fmu.derive_eom (see piga_fmu/derived_eom.md).
 
 Hand-written from the derived equations (no sympy at import).  The function
 `eom_matrices` is checked against the sympy result at random states by
-`python scripts/derive_eom.py`.
+`piga-fmu derive-eom`; `piga-fmu reference-model` runs the paper's Fig. 3 case.
 
 Conventions
 -----------
@@ -270,7 +270,12 @@ def _fig3_check(t_end=20.0, n=20001):
     return t, y, inv
 
 
-if __name__ == '__main__':
+def add_arguments(parser):
+    """`piga-fmu reference-model`: no options."""
+
+
+def run(args):
+    """Print the Fig. 3 case's ranges and the drift of its invariants."""
     t, y, inv = _fig3_check()
     print('beta  range [rad]: %.6f .. %.6f' % (y[2].min(), y[2].max()))
     print('alpha_dot range [rad/s]: %.6f .. %.6f' % (y[1].min(), y[1].max()))

@@ -1,4 +1,4 @@
-"""scripts/sweep.py: dask execution equals serial execution, failures are recorded, resumption
+"""piga_fmu.sweep: dask execution equals serial execution, failures are recorded, resumption
 skips what is done and loses nothing, seeds are per run."""
 import json
 import os
@@ -10,8 +10,7 @@ import time
 import numpy as np
 import pytest
 
-import sweep
-from piga_fmu import DEFAULT_FMU
+from piga_fmu import DEFAULT_FMU, sweep
 
 TINY = dict(
     name="tiny",
@@ -121,7 +120,7 @@ def test_killed_study_resumes_without_recomputing(tmp_path):
     path.write_text(json.dumps(spec))
     out = tmp_path / "out"
     parts = out / "killed.parts"
-    proc = subprocess.Popen([sys.executable, os.path.join(sweep.SCRIPTS, "sweep.py"), "run",
+    proc = subprocess.Popen([sys.executable, "-m", "piga_fmu", "sweep", "run",
                              str(path), "--serial", "--batch", "1", "--quiet", "--no-report",
                              "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -27,6 +27,8 @@ COMMANDS = {
                       "plot it"),
     "sweep": Command("piga_fmu.sweep.cli", "parameter studies and Monte Carlo on Dask, "
                      "results in Parquet", extra="sweep"),
+    "compare": Command("piga_fmu.compare", "run the section-3 scenarios on two FMUs and say "
+                       "whether every output is bit-identical"),
     "bench": Command("piga_fmu.bench", "performance benchmark of the FMU (fmpy, C master, "
                      "scipy, bare CVODE)"),
     "bench-versions": Command("piga_fmu.bench_versions", "before/after benchmark of an "

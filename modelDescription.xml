@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- The FMU's interface and the single source of truth for its variables:
-     scripts/gen_variables.py turns this file into the C variable table at build time. -->
+     scripts/piga_fmu/gen_variables.py turns this file into the C variable table at build time. -->
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="PIGA"

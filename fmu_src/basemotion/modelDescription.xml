@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- BaseMotion: base-motion profiles for PIGA; scripts/gen_variables.py turns this file into
+<!-- BaseMotion: base-motion profiles for PIGA; scripts/piga_fmu/gen_variables.py turns this file into
      the C variable table at build time. Outputs are named like PIGA's inputs. -->
 <fmiModelDescription
   fmiVersion="2.0"

@@ -2,7 +2,7 @@
  * cvode_ls.c, without constraints): column j perturbed by max(sqrt(eps) |y_j|,
  * min_inc / ewt_j). Unlike cvLsDenseDQJac, which clones and destroys a vector on every call,
  * it works on storage the caller allocates once. Shared by the FMU's solver (solver.c) and
- * the benchmark's bare CVODE (scripts/bench/bare_cvode.c). */
+ * the benchmark's bare CVODE (scripts/piga_fmu/bench/c/bare_cvode.c). */
 #ifndef PIGA_DQ_JACOBIAN_H
 #define PIGA_DQ_JACOBIAN_H
 

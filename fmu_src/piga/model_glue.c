@@ -226,7 +226,7 @@ static int instance_state_from_solver(Instance *inst, double *a_comp)
                         a_comp);
 }
 
-/* --- hooks of the core (instance.h) ----------------------------------------- */
+/* --- hooks of the core (instance.h) ------------------------------------------------------ */
 
 int model_create(Instance *inst)
 {

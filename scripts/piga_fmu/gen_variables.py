@@ -6,7 +6,7 @@ references, names, causality, variability and start values reach the C code only
 the header this script writes, so the two cannot drift apart.
 
 Usage: gen_variables.py modelDescription.xml OUT_DIR
-writes OUT_DIR/model_variables.h (MODEL_* names for the shared FMI layer, and the same under
+writes OUT_DIR/model_variables.h (MODEL_* names for the core, and the same under
 the model identifier's prefix, e.g. PIGA_*) and OUT_DIR/<identifier>_variables.h, which
 includes it.
 Uses only the Python standard library (it runs during `make fmu`, before any venv exists).

@@ -88,3 +88,17 @@ def test_every_variable_has_units_and_display_units_where_angular():
         assert declared.get("unit"), sv.get("name")
         if declared.get("unit") in ("rad", "rad/s", "rad/s2", "m/s2"):
             assert declared.get("displayUnit") in ("deg", "deg/s", "deg/s2", "g")
+
+
+def test_archive_sources_compile_on_their_own(fmu, tmp_path):
+    """sources/ is flat and complete: every C file compiles with only sources/ and the FMI
+    headers on the include path (linking needs CVODE, which the archive does not carry)."""
+    src = os.path.join(fmu.unzipdir, "sources")
+    fmi = os.path.join(os.path.dirname(__import__("fmpy").__file__), "c-code")
+    files = sorted(f for f in os.listdir(src) if f.endswith(".c"))
+    assert {"fmi2_functions.c", "instance.c", "model.c", "model_glue.c"} <= set(files)
+    for name in files:
+        p = subprocess.run(["gcc", "-std=c11", "-Wall", "-Wextra", "-Werror", "-c", f"-I{src}",
+                            f"-I{fmi}", os.path.join(src, name), "-o",
+                            str(tmp_path / (name + ".o"))], capture_output=True, text=True)
+        assert p.returncode == 0, f"{name}:\n{p.stderr}"

@@ -16,8 +16,8 @@ Accuracy of each: max |alpha - alpha_ref| on the 1e-2 s grid, alpha_ref = bare C
 rtol 1e-12. Then: cost vs simulated time, per-step cost and RSS over 1e7 steps, malloc calls
 inside doStep (LD_PRELOAD interposer), a callgrind profile, and solver experiments.
 
-    piga-fmu bench            # full run (~3-5 min on 2 cores)
-    piga-fmu bench --quick    # 10 s simulated, 1 repetition (~30 s)
+    piga-fmu bench            # full run (about 2 min on 2 cores)
+    piga-fmu bench --quick    # 10 s simulated, 1 repetition (about 20 s)
 
 The FMU is snapshotted from build/PIGA.fmu into build/bench/ first (run `make fmu` before,
 or pass --make), and the C programs are compiled from the snapshot's own sources/ (the exact

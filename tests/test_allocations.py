@@ -25,8 +25,7 @@ def programs(tmp_path_factory):
 @pytest.mark.parametrize("extra", [[], ["--sine", "0.5,1.5"]], ids=["constant", "changing"])
 def test_steps_allocate_nothing(programs, fmu, extra):
     driver, shim = programs
-    so = os.path.join(fmu.unzipdir, "binaries", "linux64", "PIGA.so")
-    proc = subprocess.run([driver, "--so", so, "--step", "1e-3", "--tend", "2", *extra],
+    proc = subprocess.run([driver, "--so", fmu.binary, "--step", "1e-3", "--tend", "2", *extra],
                           capture_output=True, text=True, env=dict(os.environ, LD_PRELOAD=shim),
                           timeout=120, check=True)
     r = json.loads(proc.stdout.strip().splitlines()[-1])

@@ -15,7 +15,7 @@ from piga_fmu import DEFAULT_FMU, REPO
 @pytest.fixture(scope="module")
 def so(fmu):
     """The binary as the archive ships it."""
-    return os.path.join(fmu.unzipdir, "binaries", "linux64", "PIGA.so")
+    return fmu.binary
 
 
 FMI2_CS_FUNCTIONS = """fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate

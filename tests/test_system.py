@@ -48,11 +48,10 @@ def profile_run(fmu, params, n, h, log=None):
 
 def test_basemotion_package(basemotion):
     assert validate_fmu(BM_FMU) == []
-    so = os.path.join(basemotion.unzipdir, "binaries", "linux64", "BaseMotion.so")
-    out = subprocess.run(["nm", "-D", "--defined-only", so], capture_output=True, text=True,
+    out = subprocess.run(["nm", "-D", "--defined-only", basemotion.binary], capture_output=True, text=True,
                          check=True).stdout
     assert all(line.split()[-1].startswith("fmi2") for line in out.splitlines())
-    libs = subprocess.run(["ldd", so], capture_output=True, text=True, check=True).stdout
+    libs = subprocess.run(["ldd", basemotion.binary], capture_output=True, text=True, check=True).stdout
     assert {l.split()[0] for l in libs.splitlines()} <= {
         "linux-vdso.so.1", "libc.so.6", "libm.so.6", "/lib64/ld-linux-x86-64.so.2"}
 

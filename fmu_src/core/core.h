@@ -15,11 +15,8 @@
 /* The bit of a log category's name (logging.c), 0 if unknown. */
 unsigned log_category_from_name(const char *name);
 
-/* The standard's name of a state, for messages. */
-const char *instance_state_name(InstanceState state);
-
-/* 1 (with a logged error) if inst is NULL or its state is not in the mask `allowed`; sets
- * inst->call for the messages of the call it admits. */
+/* 1 (with a logged error) if inst is NULL or its state is not in the mask `allowed`; else
+ * sets inst->call for the messages of the call it admits. */
 int instance_call_refused(Instance *inst, const char *call, unsigned allowed);
 /* 1 (with a logged error) if p is NULL. */
 int instance_null_argument(Instance *inst, const char *call, const char *arg, const void *p);

@@ -6,7 +6,8 @@
 
 #include "core.h"
 
-const char *instance_state_name(InstanceState s)
+/* The standard's name of a state, for messages. */
+static const char *instance_state_name(InstanceState s)
 {
     switch (s) {
     case ST_START_END: return "startAndEnd";
@@ -28,12 +29,12 @@ int instance_call_refused(Instance *inst, const char *call, unsigned allowed)
 {
     if (!inst)
         return 1;
-    inst->call = call;
     log_call(inst, "%s", call);
     if (!(inst->state & allowed)) {
         log_error(inst, "%s: not allowed in state %s", call, instance_state_name(inst->state));
         return 1;
     }
+    inst->call = call;  /* only for calls it admits: a refused one changes nothing */
     return 0;
 }
 

@@ -1,5 +1,6 @@
 """Drive PIGA.fmu through fmpy's low-level FMU2Slave: one place that knows how to
 instantiate, parameterise, step and read the FMU, shared by the tools and the tests."""
+import os
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -28,6 +29,12 @@ class PigaFmu:
         self.unzipdir = extract(path, unzipdir=tempfile.mkdtemp(prefix="piga_fmu_"))
         self.variables = {v.name: v for v in self.description.modelVariables}
         self.vr = {name: v.valueReference for name, v in self.variables.items()}
+
+    @property
+    def binary(self):
+        """The shared library of the unpacked FMU for this platform (linux64)."""
+        name = self.description.coSimulation.modelIdentifier
+        return os.path.join(self.unzipdir, "binaries", "linux64", name + ".so")
 
     def close(self):
         shutil.rmtree(self.unzipdir, ignore_errors=True)

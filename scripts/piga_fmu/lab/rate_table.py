@@ -147,14 +147,16 @@ def harmonics_from_counts(t, counts, counts_per_rev):
         return np.linalg.lstsq(BASIS, rate, rcond=None)[0]
 
     h = vector(theta)
-    # sigma by linear propagation (the map is smooth; differences of 1e-3 sigma)
+    # sigma (and the error budget's shifts) by linear propagation (the map is smooth;
+    # differences of 1e-3 sigma)
     J = np.empty((len(h), len(theta)))
     sd = np.sqrt(np.diag(cov))
     for j in range(len(theta)):
         step = np.zeros_like(theta)
         step[j] = 1e-3 * sd[j] if sd[j] > 0 else 1e-12
         J[:, j] = (vector(theta + step) - h) / step[j]
-    return h, np.sqrt(np.diag(J @ cov @ J.T))
+    # the reading's change per change of the counted angle at each sample: estimate = G y
+    return h, np.sqrt(np.diag(J @ cov @ J.T)), J @ np.linalg.pinv(X)
 
 
 def read_counts(instances, base, piga_values, seed, sim, duration):
@@ -188,7 +190,8 @@ def run_dwell(instances, fx, sim, piga_values, mount, axis, rate, seed, counts_p
     times, counts, end = read_counts(instances, base_values(fx, mount, axis, rate),
                                      piga_values, seed, sim, hold + fx["dwell"])
     keep = times >= hold - 1e-9
-    return harmonics_from_counts(times[keep], counts[keep], counts_per_rev), end
+    return (harmonics_from_counts(times[keep], counts[keep], counts_per_rev), end,
+            times[keep], counts[keep])
 
 
 # --- the fit ----------------------------------------------------------------------------------
@@ -220,10 +223,12 @@ COMPARED = {"scale factor": ("K_0", "K_x", "K_xx", "Delta_x"),
 M_Y2R = {"scale factor": identify.M_Y2R_SCALE_FACTOR, "input-axis rate cross terms": 0.0}
 
 
-def fit_harmonics(readings, sigmas, rows, regressors):
+def fit_harmonics(readings, sigmas, rows, regressors, changes=None):
     """Weighted least squares of the dwells' harmonic vectors: a constant term enters the
     first harmonic (the mean) only, an alpha-dependent one each harmonic with its own
-    coefficient. {name: (vector of 5 or scalar, its 1 sigma)}, residual rms."""
+    coefficient. {name: (vector of 5 or scalar, its 1 sigma)}, chi2/dof, the residuals, and
+    for each of `changes` ({source: the readings' change}) the estimates' shift through the
+    same estimator ({source: {name: vector}})."""
     nh = len(identify.HARMONICS)
     columns, labels = [], []
     for name, alpha_dependent, f in regressors:
@@ -249,7 +254,23 @@ def fit_harmonics(readings, sigmas, rows, regressors):
             vec[labels[i][1]] = theta[i]
             sd[labels[i][1]] = math.sqrt(max(cov[i, i], 0.0))
         out[name] = (vec, sd)
-    return out, chi2, resid.reshape(len(rows), nh)
+    shifts = {source: named_vectors(np.linalg.lstsq(A * w[:, None],
+                                                    np.asarray(d).ravel() * w, rcond=None)[0],
+                                    labels, regressors)
+              for source, d in (changes or {}).items()}
+    return out, chi2, resid.reshape(len(rows), nh), shifts
+
+
+def named_vectors(theta, labels, regressors):
+    nh = len(identify.HARMONICS)
+    out = {}
+    for name, _, _ in regressors:
+        vec = np.zeros(nh)
+        for i, (n, k) in enumerate(labels):
+            if n == name:
+                vec[k] = theta[i]
+        out[name] = vec
+    return out
 
 
 def run_test(plan):
@@ -274,17 +295,18 @@ def run_test(plan):
             if name in OSCILLATING:
                 run_one = run_quadratic if name == QUADRATIC else (
                     lambda *a: run_oscillating(instances, name, *a[1:]))
-                fitted, dwell_rows, t_sim, seed = run_one(
+                fitted, dwell_rows, t_sim, seed, shifts = run_one(
                     instances, fx, sim, piga_values, seed, cpr)
                 simulated += t_sim
                 rows_out += dwell_rows
-                comparisons += compare(name, fitted, None, params)
+                comparisons += compare(name, fitted, None, params, shifts)
                 continue
-            readings, sigmas, rows = [], [], []
+            readings, sigmas, rows, changes, axes = [], [], [], [], []
             values = dict(piga_values, M_Y2R=M_Y2R[name])
+            model = em.params_with(**dict(params, M_Y2R=M_Y2R[name]))
             for mount, axis, rate in positions(name, fx):
-                (h, sd), t_run = run_dwell(instances, fx, sim, values, mount, axis, rate, seed,
-                                           cpr)
+                (h, sd, L), t_run, t, counts = run_dwell(instances, fx, sim, values, mount,
+                                                         axis, rate, seed, cpr)
                 seed += 1
                 simulated += t_run
                 x = lab_inputs(fx, mount, axis, rate)
@@ -292,22 +314,28 @@ def run_test(plan):
                 sigmas.append(np.maximum(sd, 1e-12))
                 level = math.copysign(1.0, mount[0]) if axis == "east" else 0.0
                 rows.append(regressor_inputs(x, level))
+                changes.append({k: L @ d for k, d in angle_changes(
+                    base_values(fx, mount, axis, rate), t, counts, model, cpr).items()})
+                axes.append(axis)
                 rows_out.append(dict(experiment=name, mount=mount, axis=axis, rate=rate,
                                      harmonics=h.tolist(), sigma=sd.tolist()))
-            fitted, chi2, resid = fit_harmonics(readings, sigmas, rows, REGRESSORS[name])
-            comparisons += compare(name, fitted, chi2, params)
+            fitted, chi2, resid, shifts = fit_harmonics(readings, sigmas, rows,
+                                                        REGRESSORS[name],
+                                                        grouped_changes(changes, axes, fx))
+            comparisons += compare(name, fitted, chi2, params, shifts)
             for row, r in zip(rows_out[-len(rows):], resid):
                 row["residual"] = r.tolist()
     finally:
         instances.close()
     return dict(procedure=PROCEDURE, preset=inst["preset"], comparisons=comparisons,
                 dwells=rows_out, test_time=simulated, wall_time=time.perf_counter() - started,
-                plan=plan)
+                plan=plan, error_budget=error_budget(comparisons))
 
 
-def compare(name, fitted, chi2, params):
+def compare(name, fitted, chi2, params, shifts=None):
     """identify's comparison: the identified harmonic vector against the corrected one,
-    relative to the corrected one's norm (the printed one's where the corrected is 0)."""
+    relative to the corrected one's norm (the printed one's where the corrected is 0); and
+    each budget source's shift of it ({source: {name: vector}}) in the same measure."""
     p = em.params_with(**dict(params, M_Y2R=M_Y2R[name]))
     corrected_at = lambda a: em.paper_named(em.corrected_coefficients(p, a, 0.0), M_Y2R[name])
     out = []
@@ -322,7 +350,11 @@ def compare(name, fitted, chi2, params):
                         sigma=sd.tolist(), corrected=corr.tolist(),
                         relative_error=float(np.linalg.norm(vec - corr) / scale),
                         relative_sigma=float(np.linalg.norm(sd) / scale),
-                        tolerance=identify.TOLERANCE[coefficient][0], chi2_per_dof=chi2))
+                        tolerance=identify.TOLERANCE[coefficient][0], chi2_per_dof=chi2,
+                        budget={source: dict(shift=v[coefficient].tolist(),
+                                             relative=float(np.linalg.norm(v[coefficient])
+                                                            / scale))
+                                for source, v in (shifts or {}).items()}))
     return out
 
 
@@ -410,10 +442,12 @@ def run_oscillating_dwell(instances, fx, sim, piga_values, base, seed):
     return times[keep], counts[keep], end
 
 
-def fit_integrated(dwells, regressors, counts_per_rev):
+def fit_integrated(dwells, regressors, counts_per_rev, changes=None):
     """Least squares of the counted angles of all dwells on the integrated regressors (an
     alpha-dependent one with a coefficient per harmonic of the counted alpha) and one start
-    angle per dwell. {name: (vector of 5, its 1 sigma)}, the residual rms [rad]."""
+    angle per dwell. {name: (vector of 5, its 1 sigma)}, the residual rms [rad], and for
+    each of `changes` ({source: [each dwell's angle change]}) the estimates' shift through
+    the same estimator ({source: {name: vector}})."""
     from scipy.integrate import cumulative_simpson
     nh = len(identify.HARMONICS)
     blocks, ys = [], []
@@ -431,7 +465,10 @@ def fit_integrated(dwells, regressors, counts_per_rev):
         blocks.append(np.column_stack(cols + [starts]))
         ys.append(angle)
     A, y = np.vstack(blocks), np.concatenate(ys)
-    theta, *_ = np.linalg.lstsq(A, y, rcond=None)
+    sources = list(changes or {})
+    rhs = np.column_stack([y] + [np.concatenate(changes[c]) for c in sources])
+    solved, *_ = np.linalg.lstsq(A, rhs, rcond=None)
+    theta = solved[:, 0]
     resid = y - A @ theta
     s2 = float(resid @ resid) / max(1, len(y) - A.shape[1])
     cov = np.linalg.pinv(A.T @ A) * s2
@@ -442,13 +479,19 @@ def fit_integrated(dwells, regressors, counts_per_rev):
             vec[k], sd[k] = theta[i], math.sqrt(max(cov[i, i], 0.0))
             i += 1
         out[name] = (vec, sd)
-    return out, math.sqrt(s2)
+    labels = [(name, k) for name, alpha_dependent, _ in regressors
+              for k in (range(nh) if alpha_dependent else (0,))]
+    shifts = {c: named_vectors(solved[:len(labels), j + 1], labels, regressors)
+              for j, c in enumerate(sources)}
+    return out, math.sqrt(s2), shifts
 
 
 def run_oscillating(instances, name, fx, sim, piga_values, seed, cpr):
     """An oscillating-table experiment: the fitted coefficients, the residual rms [rad],
     the dwells' rows for the report, the simulated time."""
-    dwells, rows, simulated = [], [], 0.0
+    dwells, rows, simulated, changes, axes = [], [], 0.0, [], []
+    model = em.params_with(**{k: v for k, v in piga_values.items() if k in em.params_with()},
+                           M_Y2R=M_Y2R[name])
     for mount, axis, amplitude, frequency in oscillating_positions(name, fx):
         base = oscillating_base_values(fx, mount, axis, amplitude, frequency)
         t, counts, t_run = run_oscillating_dwell(instances, fx, sim,
@@ -457,12 +500,15 @@ def run_oscillating(instances, name, fx, sim, piga_values, seed, cpr):
         seed += 1
         simulated += t_run
         dwells.append((t, counts, oscillating_lab_inputs(base, t)))
+        changes.append(angle_changes(base, t, counts, model, cpr))
+        axes.append(axis)
         rows.append(dict(experiment=name, mount=mount, axis=axis, amplitude=amplitude,
                          frequency=frequency))
-    fitted, rms = fit_integrated(dwells, OSCILLATING[name], cpr)
+    fitted, rms, shifts = fit_integrated(dwells, OSCILLATING[name], cpr,
+                                         grouped_changes(changes, axes, fx))
     for row in rows:
         row["residual_rms"] = rms
-    return fitted, rows, simulated, seed
+    return fitted, rows, simulated, seed, shifts
 
 
 # --- quadratic rates: the input axis horizontal on the vertical table ------------------------
@@ -554,7 +600,7 @@ def quadratic_lab_inputs(base, t):
 
 
 def run_quadratic(instances, fx, sim, piga_values, seed, cpr):
-    dwells, rows, simulated = [], [], 0.0
+    dwells, rows, simulated, changes = [], [], 0.0, []
     turns = fx["quadratic"]["turns"]
     params = em.params_with(**{k: v for k, v in piga_values.items()
                                if k in em.params_with()}, M_Y2R=0.0)
@@ -568,12 +614,15 @@ def run_quadratic(instances, fx, sim, piga_values, seed, cpr):
         seed += 1
         simulated += t_run
         dwells.append((t, counts, dict(quadratic_lab_inputs(base, t), params=params)))
+        changes.append(angle_changes(base, t, counts, params, cpr))
         rows.append(dict(experiment=QUADRATIC, mount=(0.0, 0.0, roll), axis="vertical",
                          rate=rate, alpha_start=float(a0)))
-    fitted, rms = fit_integrated(dwells, OSCILLATING[QUADRATIC], cpr)
+    fitted, rms, shifts = fit_integrated(dwells, OSCILLATING[QUADRATIC], cpr,
+                                         grouped_changes(changes, ["vertical"] * len(changes),
+                                                         fx))
     for row in rows:
         row["residual_rms"] = rms
-    return fitted, rows, simulated, seed
+    return fitted, rows, simulated, seed, shifts
 
 
 # --- the plan and the command -------------------------------------------------------------------
@@ -740,3 +789,96 @@ def run(args):
         write_atomically(args.json, json.dumps(as_json(result), indent=1) + "\n")
         print(f"written {args.json}")
     return 0
+
+
+# --- the error budget ---------------------------------------------------------------------------
+def table_motion(p, t):
+    """The commanded table angle, rate and angular acceleration at the times t (after the
+    ramp): a constant rate or the oscillation (A/W)(1 - cos W t)."""
+    A = p["table_osc_amplitude"]
+    if A != 0.0:
+        om = 2 * math.pi * p["table_osc_frequency"]
+        return (p["axis_start"] + A / om * (1.0 - np.cos(om * t)), A * np.sin(om * t),
+                A * om * np.cos(om * t))
+    W, T = p["table_rate"], p["table_ramp_time"]
+    return p["axis_start"] + W * (t - 0.5 * T), np.full_like(t, W), np.zeros_like(t)
+
+
+def source_rates(base, t, alpha, params):
+    """Each fixture error source's change of alpha_dot at the times t of a dwell: the
+    quasi-static balance of the corrected model (params, at the held beta and the counted
+    alpha) at the inputs with the source against those without. The axis tilts at the
+    plan's values ("tilt_x", "tilt_z"; the tilt turns the head frame, so gravity and the
+    Earth rate reach the case in other directions), and the Earth rate ("earth": what a
+    fit without it would leave in the data)."""
+    from .. import fixtures
+    p = fixtures.parameters(**base)
+    M = fixtures.mounting(p)
+    u = M.T @ np.array([0.0, 1.0, 0.0])
+    theta, rate, accel = table_motion(p, t)
+    c, s = np.cos(theta), np.sin(theta)
+
+    def in_case(tilt_x, tilt_z, v_lab):     # C^T v with C = F R_y(theta) M, F tilted
+        q = dict(p, axis_tilt_x=tilt_x, axis_tilt_z=tilt_z, table_rate=0.0,
+                 table_osc_amplitude=0.0, axis_start=0.0)
+        v = (fixtures.pose(q, 0.0)[0] @ M.T).T @ v_lab
+        return M.T @ np.array([c * v[0] - s * v[2], np.full_like(c, v[1]), s * v[0] + c * v[2]])
+
+    we_lab, g_lab = fixtures.earth_rate(p), np.array([0.0, 0.0, G])
+    beta = em.held_beta(params)
+
+    def alpha_dot(tilt_x, tilt_z, earth=1.0):
+        we = earth * in_case(tilt_x, tilt_z, we_lab)
+        v = np.vstack([in_case(tilt_x, tilt_z, g_lab), rate * u[:, None] + we,
+                       accel * u[:, None] - rate * np.cross(u[:, None], we, axis=0)])
+        return em.quasi_static_alpha_dot(params, tuple(v) + (0.0,), alpha, beta)
+
+    nominal = alpha_dot(0.0, 0.0)
+    return {"tilt_x": alpha_dot(p["axis_tilt_x"], 0.0) - nominal,
+            "tilt_z": alpha_dot(0.0, p["axis_tilt_z"]) - nominal,
+            "earth": nominal - alpha_dot(0.0, 0.0, earth=0.0)}
+
+
+def angle_changes(base, t, counts, params, cpr):
+    """source_rates integrated along the dwell: the counted angle's change [rad]."""
+    from scipy.integrate import cumulative_simpson
+    rates = source_rates(base, t, counts * (2 * math.pi / cpr), params)
+    return {k: cumulative_simpson(v, x=t, initial=0.0) for k, v in rates.items()}
+
+
+def budget_label(source, axis, fx):
+    """The budget's row for a source on a dwell about `axis`: on the vertical axis the two
+    tilt components, on the horizontal East axis its heading (about x_H, up) and its level
+    (about z_H) error."""
+    if source == "earth":
+        return "Earth rate if not modelled"
+    component = source[-1]
+    value = fx["axis_tilt_arcsec"][component]
+    if axis == "vertical":
+        return f"vertical axis tilt {component} {value:g} arcsec"
+    return (f"East axis {'heading' if component == 'x' else 'level'} error (tilt "
+            f"{component}) {value:g} arcsec")
+
+
+def grouped_changes(changes, axes, fx):
+    """{budget row: [each dwell's change]}: a dwell about another axis has none of it."""
+    rows = {}
+    for j, (ch, axis) in enumerate(zip(changes, axes)):
+        for source, d in ch.items():
+            label = budget_label(source, axis, fx)
+            rows.setdefault(label, [None] * len(changes))[j] = d
+    return {label: [np.zeros_like(changes[j]["earth"]) if d is None else d
+                    for j, d in enumerate(ds)] for label, ds in rows.items()}
+
+
+def error_budget(comparisons):
+    """{source: {coefficient: shift relative to the corrected coefficient}} (identify's
+    measure, the norm of the harmonic vector's shift), with the counting's 1 sigma as the
+    random row; JSON-ready."""
+    budget = {}
+    for c in comparisons:
+        for source, b in c["budget"].items():
+            budget.setdefault(source, {})[c["name"]] = b["relative"]
+    budget["encoder counting (random, 1 sigma)"] = {c["name"]: c["relative_sigma"]
+                                                    for c in comparisons}
+    return budget

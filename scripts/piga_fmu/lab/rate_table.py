@@ -676,6 +676,7 @@ def as_json(result):
                 agreement=[{k: c[k] for k in ("name", "experiment", "relative_error",
                                               "relative_sigma", "tolerance")}
                            for c in result["comparisons"]],
+                error_budget=result["error_budget"],
                 test_time=result["test_time"], wall_time=result["wall_time"],
                 plan=result["plan"])
 
@@ -697,6 +698,7 @@ def markdown(result, command):
             f"{identify.format_vector(np.array(c['corrected']))} | {c['relative_error']:.2e} | "
             f"{c['relative_sigma']:.1e} | {c['tolerance']:g} "
             f"{'ok' if c['relative_error'] <= c['tolerance'] else 'EXCEEDS'} |")
+    lines += budget_lines(result)
     rms = {r["experiment"]: r["residual_rms"] for r in result["dwells"] if "residual_rms" in r}
     if rms:
         lines += [""] + [f"{name}: the counted angle's residual rms {v:.2g} rad (one count "
@@ -782,8 +784,9 @@ def run(args):
         report = os.path.join(out, "index.md")
         plot_agreement(result, os.path.join(out, "agreement.png"))
         plot_residuals(result, os.path.join(out, "residuals.png"))
+        plot_budget(result, os.path.join(out, "budget.png"))
         write_atomically(report, markdown(result, line) + "\n![agreement](agreement.png)\n"
-                         "\n![residuals](residuals.png)\n")
+                         "\n![residuals](residuals.png)\n\n![error budget](budget.png)\n")
         print(f"written {report}")
     if args.json:
         write_atomically(args.json, json.dumps(as_json(result), indent=1) + "\n")
@@ -882,3 +885,42 @@ def error_budget(comparisons):
     budget["encoder counting (random, 1 sigma)"] = {c["name"]: c["relative_sigma"]
                                                     for c in comparisons}
     return budget
+
+
+def budget_lines(result):
+    """The error budget as a Markdown table: a row per source, a column per coefficient."""
+    budget = result["error_budget"]
+    names = [c["name"] for c in result["comparisons"]]
+    lines = ["", "Error budget: each fixture error source's shift of each coefficient through "
+             "its fit's estimator (the corrected model's alpha_dot with and without the "
+             "source, along every dwell), relative to the corrected coefficient; the counting "
+             "row is the fit's 1 sigma. BaseMotion's table has no rate or amplitude error.", "",
+             "| source | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for source, row in budget.items():
+        lines.append(f"| {source} | " + " | ".join(
+            f"{row[n]:.1e}" if n in row else "" for n in names) + " |")
+    return lines
+
+
+def plot_budget(result, path):
+    """Which source limits which coefficient: each source's relative shift per coefficient."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    budget = result["error_budget"]
+    names = [c["name"] for c in result["comparisons"]]
+    x = np.arange(len(names))
+    width = 0.8 / len(budget)
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    for j, (source, row) in enumerate(budget.items()):
+        ax.bar(x - 0.4 + (j + 0.5) * width, [max(row.get(n, 0.0), 1e-14) for n in names],
+               width, label=source)
+    ax.set_xticks(x, names, rotation=45, fontsize=7)
+    ax.set_yscale("log")
+    ax.set_ylim(1e-10, 1e-1)
+    ax.set_ylabel("shift relative to the corrected coefficient")
+    ax.set_title("rate table: error budget per source")
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

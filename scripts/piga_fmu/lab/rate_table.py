@@ -34,8 +34,8 @@ vertical. This is what each of identify's experiments becomes:
   integrated along the dwell (fit_integrated).
 - *quadratic rates* (Delta_yy, Delta_zz, Delta_yz): the input axis horizontal on the
   vertical table (a_x = 0, the rate and 1 g in the y-z plane), the gimbal set at 8 angles,
-  8 rate directions, each dwell whole table turns (two) at 1 rad/s: identify's 0.15 rad/s moves the
-  gimbal by 0.3 count in 10 s (docs/lab-rate-table.md).
+  8 rate directions, each dwell two whole table turns at 1 rad/s: identify's 0.15 rad/s
+  moves the gimbal by 0.3 count in 10 s (docs/lab-rate-table.md).
 """
 import math
 import os

@@ -52,7 +52,12 @@ def check(plan):
                                   and 0.1 <= v <= 100 for v in levels):
         raise UserError("fixture.levels_g must list at least 3 input-axis loads in g, 0.1 to "
                         f"100, not {levels}")
-    for key in ("arm_radius", "ramp_time", "min_dwell"):
+    radii = fx["arm_radii"]
+    if not radii or not all(isinstance(r, (int, float)) and not isinstance(r, bool)
+                            and 0.1 <= r <= 20 for r in radii) or len(set(radii)) < len(radii):
+        raise UserError(f"fixture.arm_radii must list distinct arm radii in m, 0.1 to 20, not "
+                        f"{radii}")
+    for key in ("ramp_time", "min_dwell"):
         if not fx[key] > 0:
             raise UserError(f"fixture.{key} = {fx[key]} must be positive")
     if not fx["settle"] >= 0:
@@ -94,6 +99,7 @@ def instrument(plan):
 class Run:
     mount: str
     direction: int
+    radius: float            # nominal arm radius [m]
     arm_rate: float          # commanded [rad/s], signed
     a_i: float               # the lab's input-axis load [g0], signed
     rate: float              # the gimbal's mean rate [rad/s]
@@ -105,24 +111,23 @@ class Run:
     modulation: list         # alpha_dot's harmonics 1..HARMONICS over a revolution [rad/s]
 
 
-def base_values(plan, level, mount, direction):
+def base_values(plan, level, mount, direction, radius):
     """BaseMotion's parameters for one run: the true fixture (its errors included)."""
     fx = plan["fixture"]
     values = dict(profile=7, latitude=math.radians(fx["latitude_deg"]),
-                  arm_radius=fx["arm_radius"],
-                  arm_rate=direction * math.sqrt(level * G0 / fx["arm_radius"]),
+                  arm_radius=radius, arm_rate=direction * math.sqrt(level * G0 / radius),
                   arm_ramp_time=fx["ramp_time"], platform_mode=0,
                   mount_yaw=MOUNT_YAW[mount], **fx["errors"])
     values.update(fx["set"])
     return values
 
 
-def lab_input(plan, arm_rate, mount):
+def lab_input(plan, arm_rate, mount, radius):
     """The input-axis load the lab computes from the nominal radius and the commanded rate
     [g0]: centripetal, the Earth's Coriolis (Eotvos) term and gravity's horizontal gradient,
     all radial (docs/basemotion.md)."""
     fx = plan["fixture"]
-    R, lat = fx["arm_radius"], math.radians(fx["latitude_deg"])
+    R, lat = radius, math.radians(fx["latitude_deg"])
     inward = (arm_rate ** 2 * R + 2 * EARTH_RATE * math.sin(lat) * arm_rate * R
               - G0 * R / EARTH_RADIUS)
     return SIGN[mount] * inward / G0
@@ -188,12 +193,12 @@ class Instances:
         self.piga.freeInstance()
 
 
-def run_one(instances, plan, piga_values, k1, level, mount, direction, seed):
+def run_one(instances, plan, piga_values, k1, level, mount, direction, radius, seed):
     """Spin-up, settle, then at least one whole gimbal revolution, read at every step."""
     from ..driver import INPUTS
     bm, pg = instances.pair
     fx, sim = plan["fixture"], plan["simulation"]
-    base = base_values(plan, level, mount, direction)
+    base = base_values(plan, level, mount, direction, radius)
     hold = fx["ramp_time"] + fx["settle"]
     dwell = max(fx["min_dwell"], 1.05 * 2 * math.pi / (abs(k1) * level))
     h = sim["step"]
@@ -223,7 +228,8 @@ def run_one(instances, plan, piga_values, k1, level, mount, direction, seed):
     lat = math.radians(fx["latitude_deg"])
     radial = np.sin(arm[keep]) * (1.0 if mount == "outward" else -1.0)
     earth_i = EARTH_RATE * math.cos(lat) * float(np.mean(radial))
-    return Run(mount, direction, base["arm_rate"], lab_input(plan, base["arm_rate"], mount),
+    return Run(mount, direction, radius, base["arm_rate"],
+               lab_input(plan, base["arm_rate"], mount, radius),
                rate, sigma, turns, float(times[keep][-1] - times[keep][0]), earth_i,
                float(times[-1]), modulation)
 
@@ -298,16 +304,17 @@ def run_test(plan, pair=None):
     runs, seed = [], int(plan["seeds"]["noise"])
     instances = Instances(pair)
     try:
-        for level in fx["levels_g"]:
-            for mount in fx["mounts"]:
-                for direction in fx["directions"]:
-                    runs.append(run_one(instances, plan, piga_values, k1, level, mount,
-                                        direction, seed))
-                    seed += 1
+        for radius in fx["arm_radii"]:
+            for level in fx["levels_g"]:
+                for mount in fx["mounts"]:
+                    for direction in fx["directions"]:
+                        runs.append(run_one(instances, plan, piga_values, k1, level, mount,
+                                            direction, radius, seed))
+                        seed += 1
     finally:
         instances.close()
     data = {key: np.array([getattr(r, key) for r in runs]) for key in
-            ("a_i", "arm_rate", "rate", "sigma", "revolutions", "window", "earth_i",
+            ("a_i", "arm_rate", "radius", "rate", "sigma", "revolutions", "window", "earth_i",
              "simulated")}
     data["w"] = data["arm_rate"]
     data["modulation"] = np.array([r.modulation for r in runs])

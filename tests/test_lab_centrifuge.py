@@ -111,6 +111,8 @@ def run_cli(*args, capsys):
     ('{"fixture": {"levels": [1, 2]}}', "unknown plan key 'fixture.levels'"),
     ('{"fixture": {"levels_g": [1, 2]}}', "fixture.levels_g must list at least 3"),
     ('{"fixture": {"mounts": ["sideways"]}}', "fixture.mounts"),
+    ('{"fixture": {"arm_radii": [1.0, 1.0]}}', "fixture.arm_radii must list distinct"),
+    ('{"fixture": {"arm_radius": 1.0}}', "unknown plan key 'fixture.arm_radius'"),
     ('{"fit": {"k1": "fixed"}}', "fit.k1_value must be a number"),
     ('{"simulation": {"step": 0.5}}', "simulation.step = 0.5"),
     ('{"procedure": "tumble"}', "a plan of procedure 'tumble'"),
@@ -159,3 +161,31 @@ def test_mean_rate_from_counts_over_whole_revolutions():
     assert abs(rate - E) <= 3 * sigma, (rate - E, sigma)
     biased, sigma_b, _, _ = centrifuge.mean_rate(t, counts, cpr)
     assert abs(biased - E) > 3 * sigma_b, (biased - E, sigma_b)
+
+
+def counting_correlation(result, a, b):
+    """corr(a, b) of the fit's estimates (the Birge widening cancels in a correlation)."""
+    import numpy as np
+    f = result.data["fit"]
+    sd = np.sqrt(np.diag(f.covariance))
+    i, j = f.names.index(a), f.names.index(b)
+    return f.covariance[i, j] / (sd[i] * sd[j])
+
+
+def test_a_second_arm_radius_separates_k3_from_the_arm_rate_terms(default_result):
+    """On one radius W^2 = a g0 / R makes the servo lag's a_i W^2 term an a |a| column that
+    leans on K3 (correlation -0.98); a second radius at the same loads changes W and not a, so
+    K3's counting sigma falls several-fold and the correlation well below 0.9."""
+    plan = plans.load("centrifuge")
+    plan["fixture"].update(arm_radii=[1.0, 2.0], levels_g=[1.0, 4.0, 7.0, 10.0])
+    two = centrifuge.run_test(plan)
+    one_rho = counting_correlation(default_result, "K3", "Kaw_ipp")
+    two_rho = counting_correlation(two, "K3", "Kaw_ipp")
+    assert abs(one_rho) > 0.95 and abs(two_rho) < 0.8, (one_rho, two_rho)
+    counting = lambda r: r.coefficient("K3").sigma / r.summary["sigma_scale"]
+    assert counting(two) < 0.3 * counting(default_result), (counting(two),
+                                                            counting(default_result))
+    k2 = two.coefficient("K2")
+    assert abs(k2.normalised_error) <= 3.0 and k2.sigma <= 1e-7 * two.coefficient("K1").truth
+    assert abs(two.coefficient("K3").normalised_error) <= 3.0
+    assert sorted(set(two.data["radius"])) == [1.0, 2.0]

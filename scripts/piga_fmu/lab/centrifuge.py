@@ -42,6 +42,11 @@ SIGN = {"outward": -1.0, "inward": 1.0}           # sign of the centripetal load
 EARTH_RATE = 7.292115e-05                         # BaseMotion's earth_rate [rad/s]
 EARTH_RADIUS = 6371000.0                          # BaseMotion's earth_radius [m]
 HARMONICS = 3   # of the gimbal angle, in the rate's modulation over a revolution
+# synchronous platform: the case still in the lab, its input axis up or down (the gimbal turns
+# at +-K1 g), or tilted by 45 deg from the vertical (the load then swings the gimbal):
+# (mount_pitch, mount_roll)
+SYNC_MOUNTS = {"up": (-math.pi / 2, 0.0), "down": (math.pi / 2, 0.0),
+               "tilted-up": (-math.pi / 4, 0.0), "tilted-down": (math.pi / 4, 0.0)}
 
 
 # --- the plan ---------------------------------------------------------------------------------
@@ -62,9 +67,13 @@ def check(plan):
             raise UserError(f"fixture.{key} = {fx[key]} must be positive")
     if not fx["settle"] >= 0:
         raise UserError(f"fixture.settle = {fx['settle']} must not be negative")
-    if not fx["mounts"] or any(m not in MOUNT_YAW for m in fx["mounts"]):
+    if fx["platform"] not in ("fixed", "synchronous"):
+        raise UserError(f"fixture.platform = {fx['platform']!r} must be \"fixed\" (position "
+                        "mode) or \"synchronous\" (counter-rotating)")
+    mounts = MOUNT_YAW if fx["platform"] == "fixed" else SYNC_MOUNTS
+    if not fx["mounts"] or any(m not in mounts for m in fx["mounts"]):
         raise UserError(f"fixture.mounts {fx['mounts']} must list some of "
-                        f"{', '.join(MOUNT_YAW)}")
+                        f"{', '.join(mounts)} (fixture.platform {fx['platform']!r})")
     if not fx["directions"] or any(d not in (1, -1) for d in fx["directions"]):
         raise UserError(f"fixture.directions {fx['directions']} must list 1 and/or -1 (the "
                         "arm's sense of rotation)")
@@ -301,6 +310,8 @@ def run_test(plan, pair=None):
                             f"{os.path.basename(fmu.path)}")
     k1 = params["m"] * params["l"] * G0 / params["H"]
     fx = plan["fixture"]
+    if fx["platform"] == "synchronous":
+        return run_synchronous(plan, pair, preset, piga_values, params, k1, started)
     runs, seed = [], int(plan["seeds"]["noise"])
     instances = Instances(pair)
     try:
@@ -433,6 +444,242 @@ def error_budget(plan, truth, result, data):
         budget["arm-rate terms if not fitted (their truth)"] = row(
             arm_rate_shift(truth, data["a_i"], data["w"]))
     return budget
+
+
+# --- the synchronous counter-rotating platform -------------------------------------------------
+# The case keeps its orientation in the lab: no arm rate, only the Earth's (constant); the load
+# turns in the case at the arm rate W. Each dwell is read over whole arm turns, and the counted
+# angle is fitted in the time domain: alpha(t) = alpha_0 + integral of sum_k K_k r_k(a(t)) dt
+# (the model equation's terms, integrated along the dwell at the lab's inputs) + the angle's
+# periodic parts at the counted alpha (its harmonics, and those of phi - alpha and phi + alpha:
+# the load turning relative to the gimbal drives the servo at W -+ E, far from quasi-static),
+# one set per dwell. The inputs are held over each communication step as the co-simulation
+# hands them to PIGA, so the integrals are sums of the held values.
+SYNC_LOCAL = 2   # harmonics of alpha, phi - alpha, phi + alpha per dwell
+
+
+@dataclass
+class SyncRun:
+    mount: str
+    direction: int
+    radius: float
+    level: float
+    arm_rate: float          # commanded [rad/s]
+    t: np.ndarray            # [s] the dwell's samples, whole arm turns
+    counts: np.ndarray
+    arm: np.ndarray          # the arm's encoder [rad]
+    simulated: float
+
+
+def sync_mount(mount):
+    """The case in the lab (case -> lab) for a synchronous mount: yaw 0, pitch, roll."""
+    pitch, roll = SYNC_MOUNTS[mount]
+    return _rot(1, pitch) @ _rot(0, roll)
+
+
+def _rot(axis, angle):
+    c, s = math.cos(angle), math.sin(angle)
+    m = np.eye(3)
+    i, j = ((1, 2), (2, 0), (0, 1))[axis]
+    m[i, i] = m[j, j] = c
+    m[i, j], m[j, i] = -s, s
+    return m
+
+
+def run_sync_one(instances, plan, piga_values, k1, level, mount, direction, radius, seed):
+    """Spin-up, settle, then whole arm turns covering at least min_dwell and one gimbal
+    revolution at the mount's 1 g share on the input axis."""
+    from ..driver import INPUTS
+    bm, pg = instances.pair
+    fx, sim = plan["fixture"], plan["simulation"]
+    pitch, roll = SYNC_MOUNTS[mount]
+    W = direction * math.sqrt(level * G0 / radius)
+    base = dict(profile=7, latitude=math.radians(fx["latitude_deg"]), arm_radius=radius,
+                arm_rate=W, arm_ramp_time=fx["ramp_time"], platform_mode=1,
+                mount_pitch=pitch, mount_roll=roll, **fx["errors"])
+    base.update(fx["set"])
+    hold = fx["ramp_time"] + fx["settle"]
+    turn = 2 * math.pi / abs(W)
+    need = max(fx["min_dwell"], 1.05 * 2 * math.pi / (abs(k1) * abs(math.sin(pitch))))
+    dwell = math.ceil(need / turn) * turn
+    h = sim["step"]
+    n = int(math.ceil((hold + dwell) / h))
+    times = np.arange(n + 1) * h
+    counts, arm = np.empty(n + 1, dtype=np.int64), np.empty(n + 1)
+    instances.start(base, dict(piga_values, noise_seed=seed), sim["rtol"])
+    b, s = instances.base, instances.piga
+    out_vr = [bm.vr[v] for v in INPUTS] + [bm.vr["fixture_angle"]]
+    in_vr, pulses_vr = [pg.vr[v] for v in INPUTS], [pg.vr["pulses"]]
+    for k in range(n + 1):
+        values = b.getReal(out_vr)
+        s.setReal(in_vr, values[:-1])
+        arm[k] = values[-1]
+        counts[k] = s.getInteger(pulses_vr)[0]
+        if k < n:
+            b.doStep(times[k], h)
+            s.doStep(times[k], h)
+    s.terminate()
+    b.terminate()
+    # the window: from the end of the settling to the last sample within whole arm turns
+    first = int(math.ceil(hold / h - 1e-9))
+    last = first + int(math.floor(dwell / h + 1e-9))
+    keep = slice(first, last + 1)
+    return SyncRun(mount, direction, radius, level, W, times[keep], counts[keep], arm[keep],
+                   float(times[-1]))
+
+
+def sync_inputs(plan, run):
+    """The lab's case inputs at the samples from the nominal radius, the commanded rate and
+    the arm's encoder: a [g0] and da/dt [g0/s] (n x 3), and the Earth rate on the input axis.
+    The load points at the spin axis: W^2 R with the Eotvos term and gravity's gradient
+    (radial), and the Coriolis term of the Earth's horizontal rate (vertical)."""
+    fx = plan["fixture"]
+    lat, R, W, phi = math.radians(fx["latitude_deg"]), run.radius, run.arm_rate, run.arm
+    M = sync_mount(run.mount)
+    inward = W ** 2 * R + 2 * EARTH_RATE * math.sin(lat) * W * R - G0 * R / EARTH_RADIUS
+    up = 2 * EARTH_RATE * math.cos(lat) * W * R
+    c, s = np.cos(phi), np.sin(phi)
+    f = np.stack([-inward * c, -inward * s, G0 + up * s], axis=1)
+    df = np.stack([inward * W * s, -inward * W * c, up * W * c], axis=1)
+    earth = np.array([0.0, EARTH_RATE * math.cos(lat), EARTH_RATE * math.sin(lat)])
+    return f @ M / G0, df @ M / G0, float((M.T @ earth)[0])
+
+
+def sync_terms(mounts):
+    """(name, unit, regressor(ai, ao, ap, turn), truth(model-equation truths, params), note).
+    With the input axis vertical a_i = +-1 g: K2 and K3 go with K0 and K1; a tilted mount puts
+    the load on the input axis and the four separate."""
+    tilted = any(m.startswith("tilted") for m in mounts)
+    t = []
+    if tilted:
+        t += [("K0", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai), lambda c, p: c["K0"], ""),
+              ("K1", "rad/s/g", lambda ai, ao, ap, q: ai, lambda c, p: c["K1"], ""),
+              ("K2", "rad/s/g^2", lambda ai, ao, ap, q: ai ** 2, lambda c, p: c["K2"], ""),
+              ("K3", "rad/s/g^3", lambda ai, ao, ap, q: ai ** 3, lambda c, p: c["K3"], "")]
+    else:
+        t += [("K0+K2", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai),
+               lambda c, p: c["K0"] + c["K2"], "a_i = +-1 g: K2 a_i^2 is K2"),
+              ("K1+K3", "rad/s/g", lambda ai, ao, ap, q: ai,
+               lambda c, p: c["K1"] + c["K3"], "a_i = +-1 g: K3 a_i^3 is K3 a_i")]
+    t += [("K1*delta_o", "rad/s/g", lambda ai, ao, ap, q: ap,
+           lambda c, p: c["K1"] * c["delta_o"], "the a_p term"),
+          ("K1*delta_p", "rad/s/g", lambda ai, ao, ap, q: -ao,
+           lambda c, p: c["K1"] * c["delta_p"], "minus the a_o term"),
+          ("Kio", "rad/s/g^2", lambda ai, ao, ap, q: ai * ao, lambda c, p: c["Kio"], ""),
+          ("Kip", "rad/s/g^2", lambda ai, ao, ap, q: ai * ap, lambda c, p: c["Kip"], ""),
+          ("Koo", "rad/s/g^2", lambda ai, ao, ap, q: ao ** 2, lambda c, p: c["Koo"], ""),
+          ("Kpp", "rad/s/g^2", lambda ai, ao, ap, q: ap ** 2, lambda c, p: c["Kpp"], ""),
+          ("Kpo", "rad/s/g^2", lambda ai, ao, ap, q: ao * ap, lambda c, p: c["Kpo"], ""),
+          ("Kioo", "rad/s/g^3", lambda ai, ao, ap, q: ai * ao ** 2, lambda c, p: c["Kioo"], ""),
+          ("Kipp", "rad/s/g^3", lambda ai, ao, ap, q: ai * ap ** 2, lambda c, p: c["Kipp"], ""),
+          ("Kq", "1/g^2", lambda ai, ao, ap, q: q, lambda c, p: sync_lag_truth(p),
+           "nuisance: the servo lag of the load turning about the input axis, a_o a_p' - "
+           "a_p a_o' (leading-order truth cos b (m l g0)^2 / (2 H k_i'))")]
+    return t
+
+
+def sync_lag_truth(params):
+    """The servo lag's -cos b |m l a_perp|^2 Im Phi(j w) / (2 H) (docs/error-model.md) with w
+    the rate of the load relative to the gimbal, E - Omega, Omega the load's own turning about
+    the input axis: the E part is in Kioo, Kipp; the Omega part is Kq (a_o a_p' - a_p a_o' =
+    |a_perp|^2 Omega), leading order Im Phi(j w) = w / k_i'."""
+    ml = params["m"] * params["l"] * G0
+    return math.cos(-params.get("pickoff_bias", 0.0)) * ml ** 2 / (2 * params["H"]
+                                                                  * servo_ki(params))
+
+
+def sync_blocks(plan, runs, cpr, terms):
+    """One (y, X, L) per dwell for fit.fit_blocks: y the counted angle plus the known Earth
+    rate's input-axis share (Kw_i = -1) times t, X the terms' integrals of the held inputs, L
+    the dwell's own start angle and periodic parts."""
+    blocks = []
+    for run in runs:
+        a, da, earth_i = sync_inputs(plan, run)
+        ai, ao, ap = a.T
+        turn = ao * da[:, 2] - ap * da[:, 1]
+        h = np.diff(run.t)
+        X = np.column_stack([
+            np.concatenate([[0.0], np.cumsum(np.asarray(f(ai, ao, ap, turn))[:-1] * h)])
+            for _, _, f, _, _ in terms])
+        tt = run.t - run.t[0]
+        alpha = (run.counts - run.counts[0]) * (2 * math.pi / cpr)
+        cols = [np.ones_like(tt)]
+        for k in range(1, SYNC_LOCAL + 1):
+            for angle in (alpha, run.arm - alpha, run.arm + alpha):
+                cols += [np.cos(k * angle), np.sin(k * angle)]
+        blocks.append((alpha + earth_i * tt, X, np.column_stack(cols)))
+    return blocks
+
+
+def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
+    from .fit import Coefficient, fit_blocks, project_blocks
+    fx = plan["fixture"]
+    runs, seed = [], int(plan["seeds"]["noise"])
+    instances = Instances(pair)
+    try:
+        for radius in fx["arm_radii"]:
+            for level in fx["levels_g"]:
+                for mount in fx["mounts"]:
+                    for direction in fx["directions"]:
+                        runs.append(run_sync_one(instances, plan, piga_values, k1, level,
+                                                 mount, direction, radius, seed))
+                        seed += 1
+    finally:
+        instances.close()
+    cpr = int(piga_values.get("counts_per_rev", 65536))
+    terms = sync_terms(fx["mounts"])
+    blocks = sync_blocks(plan, runs, cpr, terms)
+    result = fit_blocks([t[0] for t in terms], blocks)
+    truth = coeffs.taylor_coefficients(params)
+    coefficients = [Coefficient(name, unit, float(b), float(sd), float(tr(truth, params)), note)
+                    for (name, unit, _, tr, note), b, sd in zip(terms, result.estimate,
+                                                                result.std)]
+    count = 2 * math.pi / cpr
+    rms = [float(np.sqrt(np.mean(r ** 2)) / count) for r in result.residuals]
+    summary = dict(
+        platform="synchronous", test_time=float(sum(r.simulated for r in runs)),
+        wall_time=time.perf_counter() - started, readings=len(runs),
+        samples=int(sum(len(r.t) for r in runs)), residual_rms_counts=result.rms / count,
+        g0=G0, definition=coeffs.DEFINITION)
+    if "K2" in result.names:
+        summary["sigma_K2_per_K1"] = float(result.std[result.names.index("K2")] / truth["K1"])
+        summary["target_sigma_K2_per_K1"] = 1e-7
+    # the radius and rate errors through the fit: the load scales by 1 + e (e = radius_error
+    # + 2 arm_rate_error) in every term's regressor but the vertical g's
+    err = fx["errors"]
+    e = err["radius_error"] + 2 * err["arm_rate_error"]
+    budget = {}
+    if e:
+        shifted = []
+        for run, block in zip(runs, blocks):
+            a, da, _ = sync_inputs(plan, run)
+            true = _scaled_load(a, run, e)
+            shifted.append(_model_angle(terms, true, da * (1 + e), run.t, coefficients)
+                           - _model_angle(terms, a, da, run.t, coefficients))
+        moved = project_blocks(blocks, shifted)
+        budget[f"radius {err['radius_error']:g} + 2 x rate {err['arm_rate_error']:g} "
+               "(relative)"] = {n: float(v / sd) for n, v, sd in
+                                zip(result.names, moved, result.std)}
+    data = dict(fit=result, runs=runs, residual_rms=np.array(rms),
+                level=np.array([r.level for r in runs]), mount=[r.mount for r in runs],
+                w=np.array([r.arm_rate for r in runs]),
+                radius=np.array([r.radius for r in runs]))
+    return LabResult(PROCEDURE, preset, coefficients, plan, summary, budget, data)
+
+
+def _scaled_load(a, run, e):
+    """The true case load for a relative input error e: the centripetal part (all but the
+    vertical g's share) scaled by 1 + e."""
+    g_case = sync_mount(run.mount).T @ np.array([0.0, 0.0, 1.0])
+    return g_case + (a - g_case) * (1 + e)
+
+
+def _model_angle(terms, a, da, t, coefficients):
+    ai, ao, ap = a.T
+    turn = ao * da[:, 2] - ap * da[:, 1]
+    rate = sum(c.truth * np.asarray(f(ai, ao, ap, turn)) * np.ones_like(ai)
+               for (_, _, f, _, _), c in zip(terms, coefficients))
+    return np.concatenate([[0.0], np.cumsum(rate[:-1] * np.diff(t))])
 
 
 # --- command line -------------------------------------------------------------------------

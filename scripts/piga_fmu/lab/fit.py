@@ -139,3 +139,63 @@ class LabResult:
         return {"procedure": self.procedure, "preset": self.preset,
                 "coefficients": [c.as_json() for c in self.coefficients],
                 **self.summary, "error_budget": self.error_budget, "plan": self.plan}
+
+
+# --- time-domain fits with nuisance columns local to each dwell -------------------------------
+@dataclass
+class BlockFit:
+    names: list
+    estimate: np.ndarray
+    covariance: np.ndarray
+    residuals: list                # per block: the angle's residual [rad]
+    rms: float                     # of all residuals [rad]
+
+    @property
+    def std(self):
+        return np.sqrt(np.diag(self.covariance))
+
+    def value(self, name):
+        return float(self.estimate[self.names.index(name)])
+
+
+def fit_blocks(names, blocks):
+    """Least squares of y = X b + L_j c_j over blocks j = (y, X, L): b shared by every block
+    (the model's coefficients, X the integrated regressors), c_j each block's own nuisance
+    (start angle, periodic parts), eliminated block by block by projecting y and X on the
+    complement of L_j (the same b as one joint solve, with thousands of rows per block and a
+    few columns each). The covariance is (X~^T X~)^-1 s^2 with s^2 from the residuals: the
+    samples' noise is taken white, as the encoder's quantisation is."""
+    xs, ys = [], []
+    for y, X, L in blocks:
+        Q, _ = np.linalg.qr(L)
+        xs.append(X - Q @ (Q.T @ X))
+        ys.append(y - Q @ (Q.T @ y))
+    A, y = np.vstack(xs), np.concatenate(ys)
+    scale = np.linalg.norm(A, axis=0)
+    scale[scale == 0] = 1.0
+    Q, R = np.linalg.qr(A / scale)
+    if np.min(np.abs(np.diag(R))) < 1e-10 * np.max(np.abs(np.diag(R))):
+        raise np.linalg.LinAlgError("the test does not excite every term: the design matrix "
+                                    "is rank deficient")
+    b = np.linalg.solve(R, Q.T @ y) / scale
+    dof = len(y) - A.shape[1] - sum(L.shape[1] for _, _, L in blocks)
+    residuals, start = [], 0
+    for x in xs:
+        residuals.append(y[start:start + len(x)] - x @ b)
+        start += len(x)
+    s2 = float(sum(r @ r for r in residuals)) / max(1, dof)
+    Rinv = np.linalg.inv(R)
+    cov = (Rinv @ Rinv.T) / np.outer(scale, scale) * s2
+    return BlockFit(list(names), b, cov, residuals, float(np.sqrt(s2)))
+
+
+def project_blocks(blocks, signals):
+    """What a fit_blocks fit makes of an angle signal per block (the model's change, for an
+    error budget): its estimate for y = signals, with the same X and L."""
+    xs, ys = [], []
+    for (_, X, L), s in zip(blocks, signals):
+        Q, _ = np.linalg.qr(L)
+        xs.append(X - Q @ (Q.T @ X))
+        ys.append(s - Q @ (Q.T @ s))
+    A, y = np.vstack(xs), np.concatenate(ys)
+    return np.linalg.lstsq(A, y, rcond=None)[0]

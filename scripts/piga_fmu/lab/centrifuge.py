@@ -356,7 +356,8 @@ def analyse(plan, preset, params, data, wall):
     names = result.names
     k2 = names.index("K2")
     summary = dict(
-        test_time=float(np.sum(data["simulated"])), wall_time=wall, readings=len(data["rate"]),
+        platform="fixed", test_time=float(np.sum(data["simulated"])), wall_time=wall,
+        readings=len(data["rate"]),
         chi2=result.chi2, dof=result.dof, sigma_scale=birge, k1_mode=ft["k1"],
         sigma_K2_per_K1=float(result.std[k2] / truth["K1"]),
         target_sigma_K2_per_K1=1e-7, g0=G0,
@@ -663,7 +664,7 @@ def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
     data = dict(fit=result, runs=runs, residual_rms=np.array(rms),
                 level=np.array([r.level for r in runs]), mount=[r.mount for r in runs],
                 w=np.array([r.arm_rate for r in runs]),
-                radius=np.array([r.radius for r in runs]))
+                radius=np.array([r.radius for r in runs]), counts_per_rad=1.0 / count)
     return LabResult(PROCEDURE, preset, coefficients, plan, summary, budget, data)
 
 
@@ -731,13 +732,17 @@ def _jsonable(value):
 
 
 def table(result):
-    lines = [f"centrifuge, preset {result.preset}: {result.summary['readings']} dwells, "
-             f"{result.summary['test_time']:.0f} s simulated in "
-             f"{result.summary['wall_time']:.1f} s; chi2/dof "
-             f"{result.summary['chi2'] / result.summary['dof']:.2f}"]
+    s = result.summary
+    head = (f"centrifuge, preset {result.preset}: {s['readings']} dwells, "
+            f"{s['test_time']:.0f} s simulated in {s['wall_time']:.1f} s; ")
+    if s.get("platform") == "synchronous":
+        head += (f"synchronous platform, residual {s['residual_rms_counts']:.3f} counts rms")
+    else:
+        head += f"chi2/dof {s['chi2'] / s['dof']:.2f}"
+    lines = [head]
     for c in result.coefficients:
-        lines.append(f"{c.name:8s} {c.estimate:+.6e} +- {c.sigma:.2e} {c.unit:10s} truth "
+        lines.append(f"{c.name:10s} {c.estimate:+.6e} +- {c.sigma:.2e} {c.unit:10s} truth "
                      f"{c.truth:+.6e}  ({c.normalised_error:+.2f} sigma)")
-    lines.append(f"sigma(K2) / K1 = {result.summary['sigma_K2_per_K1']:.2e} per g "
-                 "(target 1e-7)")
+    if "sigma_K2_per_K1" in s:
+        lines.append(f"sigma(K2) / K1 = {s['sigma_K2_per_K1']:.2e} per g (target 1e-7)")
     return "\n".join(lines)

@@ -113,6 +113,8 @@ def run_cli(*args, capsys):
     ('{"fixture": {"mounts": ["sideways"]}}', "fixture.mounts"),
     ('{"fixture": {"arm_radii": [1.0, 1.0]}}', "fixture.arm_radii must list distinct"),
     ('{"fixture": {"arm_radius": 1.0}}', "unknown plan key 'fixture.arm_radius'"),
+    ('{"fixture": {"platform": "free"}}', "fixture.platform = 'free' must be"),
+    ('{"fixture": {"platform": "synchronous"}}', "must list some of up, down"),
     ('{"fit": {"k1": "fixed"}}', "fit.k1_value must be a number"),
     ('{"simulation": {"step": 0.5}}', "simulation.step = 0.5"),
     ('{"procedure": "tumble"}', "a plan of procedure 'tumble'"),
@@ -189,3 +191,50 @@ def test_a_second_arm_radius_separates_k3_from_the_arm_rate_terms(default_result
     assert abs(k2.normalised_error) <= 3.0 and k2.sigma <= 1e-7 * two.coefficient("K1").truth
     assert abs(two.coefficient("K3").normalised_error) <= 3.0
     assert sorted(set(two.data["radius"])) == [1.0, 2.0]
+
+
+SYNCHRONOUS = os.path.join(os.path.dirname(plans.__file__), "plans",
+                           "centrifuge-synchronous.json")
+
+
+@pytest.fixture(scope="module")
+def synchronous_result():
+    """The shipped synchronous plan, as `piga-fmu lab centrifuge --plan
+    .../centrifuge-synchronous.json` runs it."""
+    return centrifuge.run_test(plans.load("centrifuge", SYNCHRONOUS))
+
+
+def test_the_synchronous_fit_explains_the_counts_to_their_quantisation(synchronous_result):
+    """The time-domain fit (the model equation's terms integrated at the lab's inputs, the
+    angle's periodic parts at the counted alpha) leaves each dwell's residual at the encoder's
+    quantisation (1/sqrt(12) count) and its noise: without the phi -+ alpha harmonics (the
+    load turning relative to the gimbal) it is over 4 counts at 10 g."""
+    rms = synchronous_result.data["residual_rms"]
+    assert max(rms) < 0.35, rms
+    assert synchronous_result.summary["residual_rms_counts"] > 12 ** -0.5
+
+
+def test_the_synchronous_coefficients_against_the_truth(synchronous_result):
+    """Every model-equation term within 3 sigma of the truth: the case sees no arm rate, so
+    none is fitted; the servo lag of the load turning about the input axis (Kq, a nuisance)
+    within 2 % of its leading-order truth (the higher orders in the rate are not in it)."""
+    for c in synchronous_result.coefficients:
+        if c.name == "Kq":
+            assert c.estimate == pytest.approx(c.truth, rel=0.02), (c.estimate, c.truth)
+        else:
+            assert abs(c.normalised_error) <= 3.0, (c.name, c.estimate, c.sigma, c.truth)
+    names = [c.name for c in synchronous_result.coefficients]
+    assert names[:2] == ["K0+K2", "K1+K3"] and "K2" not in names
+    # Koo and Kpp apart (the 2 phi harmonic of the load in the o-p plane), to 2 % of Koo
+    koo = synchronous_result.coefficient("Koo")
+    assert koo.sigma < 0.02 * abs(koo.truth)
+
+
+def test_the_synchronous_report(synchronous_result, tmp_path):
+    from piga_fmu.lab.centrifuge_report import write_report
+    text = open(write_report(synchronous_result, str(tmp_path), "test")).read()
+    assert "| K0+K2 |" in text and "synchronous" in text
+    for name in ("residuals.png", "angle_residual.png"):
+        assert os.path.getsize(tmp_path / name) > 1000
+    doc = json.loads(json.dumps(synchronous_result.as_json()))
+    assert doc["platform"] == "synchronous" and doc["coefficients"][0]["name"] == "K0+K2"

@@ -456,7 +456,9 @@ def error_budget(plan, truth, result, data):
 # the load turning relative to the gimbal drives the servo at W -+ E, far from quasi-static),
 # one set per dwell. The inputs are held over each communication step as the co-simulation
 # hands them to PIGA, so the integrals are sums of the held values.
-SYNC_LOCAL = 2   # harmonics of alpha, phi - alpha, phi + alpha per dwell
+# the periodic parts of each dwell's angle: cos and sin of m phi + n alpha; the load turning
+# relative to the gimbal (phi -+ alpha and their harmonics) and the swing's (2 phi -+ alpha)
+SYNC_LOCAL = [(0, 1), (0, 2), (1, -1), (1, 1), (2, -2), (2, 2), (2, -1), (2, 1)]
 
 
 @dataclass
@@ -589,11 +591,23 @@ def sync_lag_truth(params):
                                                                   * servo_ki(params))
 
 
+SWING = ["swing lag", "swing lag2", "swing lag3", "swing rectification"]
+
+
+def swing_columns(a, da, W=None, g_i=None):
+    """The swing's nuisance in the angle: the servo's closed-loop lag of alpha_dot behind
+    K1 a_i(t), to second order (K1 (a_i - tau a_i' + tau2 a_i'')): the integrals of a_i' and
+    a_i'', a_i and a_i' less their start values."""
+    dda = -W ** 2 * (a[:, 0] - g_i)
+    return [a[:, 0] - a[0, 0], da[:, 0] - da[0, 0], dda - dda[0]]
+
+
 def sync_blocks(plan, runs, cpr, terms):
     """One (y, X, L) per dwell for fit.fit_blocks: y the counted angle plus the known Earth
     rate's input-axis share (Kw_i = -1) times t, X the terms' integrals of the held inputs, L
     the dwell's own start angle and periodic parts."""
     blocks = []
+    swings = any(m.startswith("tilted") for m in plan["fixture"]["mounts"])
     for run in runs:
         a, da, earth_i = sync_inputs(plan, run)
         ai, ao, ap = a.T
@@ -602,12 +616,17 @@ def sync_blocks(plan, runs, cpr, terms):
         X = np.column_stack([
             np.concatenate([[0.0], np.cumsum(np.asarray(f(ai, ao, ap, turn))[:-1] * h)])
             for _, _, f, _, _ in terms])
+        if swings:
+            g_i = float(sync_mount(run.mount)[2, 0])
+            rect = ai * da[:, 0] ** 2
+            X = np.column_stack([X] + swing_columns(a, da, run.arm_rate, g_i)
+                                + [np.concatenate([[0.0], np.cumsum(rect[:-1] * h)])])
         tt = run.t - run.t[0]
         alpha = (run.counts - run.counts[0]) * (2 * math.pi / cpr)
         cols = [np.ones_like(tt)]
-        for k in range(1, SYNC_LOCAL + 1):
-            for angle in (alpha, run.arm - alpha, run.arm + alpha):
-                cols += [np.cos(k * angle), np.sin(k * angle)]
+        for m, n in SYNC_LOCAL:
+            angle = m * run.arm + n * alpha
+            cols += [np.cos(angle), np.sin(angle)]
         blocks.append((alpha + earth_i * tt, X, np.column_stack(cols)))
     return blocks
 
@@ -630,7 +649,14 @@ def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
     cpr = int(piga_values.get("counts_per_rev", 65536))
     terms = sync_terms(fx["mounts"])
     blocks = sync_blocks(plan, runs, cpr, terms)
-    result = fit_blocks([t[0] for t in terms], blocks)
+    names = [t[0] for t in terms]
+    swings = any(m.startswith("tilted") for m in fx["mounts"])
+    if swings:
+        names += SWING
+    # each dwell weighted by its own residual's rms (the swing's unmodelled remainder grows
+    # with the load): a first fit gives it
+    result = fit_blocks(names, blocks)
+    result = fit_blocks(names, blocks, [np.sqrt(np.mean(r ** 2)) for r in result.residuals])
     truth = coeffs.taylor_coefficients(params)
     coefficients = [Coefficient(name, unit, float(b), float(sd), float(tr(truth, params)), note)
                     for (name, unit, _, tr, note), b, sd in zip(terms, result.estimate,

@@ -158,18 +158,20 @@ class BlockFit:
         return float(self.estimate[self.names.index(name)])
 
 
-def fit_blocks(names, blocks):
+def fit_blocks(names, blocks, noise=None):
     """Least squares of y = X b + L_j c_j over blocks j = (y, X, L): b shared by every block
     (the model's coefficients, X the integrated regressors), c_j each block's own nuisance
     (start angle, periodic parts), eliminated block by block by projecting y and X on the
     complement of L_j (the same b as one joint solve, with thousands of rows per block and a
     few columns each). The covariance is (X~^T X~)^-1 s^2 with s^2 from the residuals: the
-    samples' noise is taken white, as the encoder's quantisation is."""
+    samples' noise is taken white, as the encoder's quantisation is. `noise`: each block's
+    noise rms, its weight 1/noise^2 (default: all equal); s^2 is then relative to it."""
     xs, ys = [], []
-    for y, X, L in blocks:
+    for j, (y, X, L) in enumerate(blocks):
         Q, _ = np.linalg.qr(L)
-        xs.append(X - Q @ (Q.T @ X))
-        ys.append(y - Q @ (Q.T @ y))
+        w = 1.0 if noise is None else 1.0 / noise[j]
+        xs.append((X - Q @ (Q.T @ X)) * w)
+        ys.append((y - Q @ (Q.T @ y)) * w)
     A, y = np.vstack(xs), np.concatenate(ys)
     scale = np.linalg.norm(A, axis=0)
     scale[scale == 0] = 1.0
@@ -180,13 +182,16 @@ def fit_blocks(names, blocks):
     b = np.linalg.solve(R, Q.T @ y) / scale
     dof = len(y) - A.shape[1] - sum(L.shape[1] for _, _, L in blocks)
     residuals, start = [], 0
-    for x in xs:
-        residuals.append(y[start:start + len(x)] - x @ b)
+    for j, x in enumerate(xs):
+        residuals.append((y[start:start + len(x)] - x @ b)
+                         * (1.0 if noise is None else noise[j]))
         start += len(x)
-    s2 = float(sum(r @ r for r in residuals)) / max(1, dof)
+    s2 = float(sum(r @ r / (1.0 if noise is None else noise[j] ** 2)
+                   for j, r in enumerate(residuals))) / max(1, dof)
     Rinv = np.linalg.inv(R)
     cov = (Rinv @ Rinv.T) / np.outer(scale, scale) * s2
-    return BlockFit(list(names), b, cov, residuals, float(np.sqrt(s2)))
+    rms = float(np.sqrt(sum(r @ r for r in residuals) / len(y)))
+    return BlockFit(list(names), b, cov, residuals, rms)
 
 
 def project_blocks(blocks, signals):

@@ -458,7 +458,8 @@ def error_budget(plan, truth, result, data):
 # hands them to PIGA, so the integrals are sums of the held values.
 # the periodic parts of each dwell's angle: cos and sin of m phi + n alpha; the load turning
 # relative to the gimbal (phi -+ alpha and their harmonics) and the swing's (2 phi -+ alpha)
-SYNC_LOCAL = [(0, 1), (0, 2), (1, -1), (1, 1), (2, -2), (2, 2), (2, -1), (2, 1)]
+SYNC_LOCAL = [(0, 1), (0, 2), (1, -1), (1, 1), (2, -2), (2, 2), (2, -1), (2, 1), (1, -2),
+              (1, 2)]
 
 
 @dataclass
@@ -555,10 +556,11 @@ def sync_terms(mounts):
     tilted = any(m.startswith("tilted") for m in mounts)
     t = []
     if tilted:
+        swing = "takes the swing's rectification (odd in a_i; docs/lab-centrifuge.md)"
         t += [("K0", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai), lambda c, p: c["K0"], ""),
-              ("K1", "rad/s/g", lambda ai, ao, ap, q: ai, lambda c, p: c["K1"], ""),
+              ("K1", "rad/s/g", lambda ai, ao, ap, q: ai, lambda c, p: c["K1"], swing),
               ("K2", "rad/s/g^2", lambda ai, ao, ap, q: ai ** 2, lambda c, p: c["K2"], ""),
-              ("K3", "rad/s/g^3", lambda ai, ao, ap, q: ai ** 3, lambda c, p: c["K3"], "")]
+              ("K3", "rad/s/g^3", lambda ai, ao, ap, q: ai ** 3, lambda c, p: c["K3"], swing)]
     else:
         t += [("K0+K2", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai),
                lambda c, p: c["K0"] + c["K2"], "a_i = +-1 g: K2 a_i^2 is K2"),
@@ -569,7 +571,8 @@ def sync_terms(mounts):
           ("K1*delta_p", "rad/s/g", lambda ai, ao, ap, q: -ao,
            lambda c, p: c["K1"] * c["delta_p"], "minus the a_o term"),
           ("Kio", "rad/s/g^2", lambda ai, ao, ap, q: ai * ao, lambda c, p: c["Kio"], ""),
-          ("Kip", "rad/s/g^2", lambda ai, ao, ap, q: ai * ap, lambda c, p: c["Kip"], ""),
+          ("Kip", "rad/s/g^2", lambda ai, ao, ap, q: ai * ap, lambda c, p: c["Kip"],
+           "with a tilted mount it takes the swing's rectification (odd in a_i)"),
           ("Koo", "rad/s/g^2", lambda ai, ao, ap, q: ao ** 2, lambda c, p: c["Koo"], ""),
           ("Kpp", "rad/s/g^2", lambda ai, ao, ap, q: ap ** 2, lambda c, p: c["Kpp"], ""),
           ("Kpo", "rad/s/g^2", lambda ai, ao, ap, q: ao * ap, lambda c, p: c["Kpo"], ""),
@@ -591,13 +594,14 @@ def sync_lag_truth(params):
                                                                   * servo_ki(params))
 
 
-SWING = ["swing lag", "swing lag2", "swing lag3", "swing rectification"]
+SWING = ["swing lag", "swing lag2", "swing lag3"]
 
 
-def swing_columns(a, da, W=None, g_i=None):
-    """The swing's nuisance in the angle: the servo's closed-loop lag of alpha_dot behind
-    K1 a_i(t), to second order (K1 (a_i - tau a_i' + tau2 a_i'')): the integrals of a_i' and
-    a_i'', a_i and a_i' less their start values."""
+def swing_columns(a, da, W, g_i):
+    """The swing's nuisance in the angle (a tilted mount): the servo's closed-loop response of
+    alpha_dot to K1 a_i(t) at the arm rate, to third order (the first three derivatives of
+    a_i): their integrals, a_i, da_i and dda_i less their start values (dda_i = -W^2 (a_i -
+    g_i), g_i the vertical's share on the input axis)."""
     dda = -W ** 2 * (a[:, 0] - g_i)
     return [a[:, 0] - a[0, 0], da[:, 0] - da[0, 0], dda - dda[0]]
 
@@ -618,9 +622,7 @@ def sync_blocks(plan, runs, cpr, terms):
             for _, _, f, _, _ in terms])
         if swings:
             g_i = float(sync_mount(run.mount)[2, 0])
-            rect = ai * da[:, 0] ** 2
-            X = np.column_stack([X] + swing_columns(a, da, run.arm_rate, g_i)
-                                + [np.concatenate([[0.0], np.cumsum(rect[:-1] * h)])])
+            X = np.column_stack([X] + swing_columns(a, da, run.arm_rate, g_i))
         tt = run.t - run.t[0]
         alpha = (run.counts - run.counts[0]) * (2 * math.pi / cpr)
         cols = [np.ones_like(tt)]
@@ -667,7 +669,9 @@ def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
         platform="synchronous", test_time=float(sum(r.simulated for r in runs)),
         wall_time=time.perf_counter() - started, readings=len(runs),
         samples=int(sum(len(r.t) for r in runs)), residual_rms_counts=result.rms / count,
-        g0=G0, definition=coeffs.DEFINITION)
+        g0=G0, definition=coeffs.DEFINITION,
+        nuisance={n: dict(estimate=result.value(n), sigma=float(result.std[i]))
+                  for i, n in enumerate(result.names) if n in SWING})
     if "K2" in result.names:
         summary["sigma_K2_per_K1"] = float(result.std[result.names.index("K2")] / truth["K1"])
         summary["target_sigma_K2_per_K1"] = 1e-7

@@ -127,10 +127,17 @@ def sync_markdown(result, command, plots):
         lines.append(f"| {c.name} | {c.unit} | {c.estimate:+.6e} | {c.sigma:.2e} | "
                      f"{c.truth:+.6e} | {c.normalised_error:+.2f} | {c.note} |")
     lines += ["", "The case keeps its orientation in the lab: it sees no arm rate, and no "
-              "arm-rate term is fitted. With the input axis vertical K2 is measured with K0 "
-              "(`K0+K2`), not apart: a load on the input axis turns with the arm and swings "
-              "the gimbal, and the servo's response to the swing is far from the model "
-              "equation (docs/lab-centrifuge.md, the comparison with position mode).", ""]
+              "arm-rate term is fitted (position mode's K2 bias without them: "
+              "docs/lab-centrifuge.md)."]
+    if "sigma_K2_per_K1" in s:
+        lines += [f"sigma(K2)/K1 = {s['sigma_K2_per_K1']:.2e} per g (target 1e-7). The tilted "
+                  "mounts swing the gimbal; the swing's lag is fitted (nuisance: "
+                  + ", ".join(f"{n} {v['estimate']:+.3e} +- {v['sigma']:.1e}"
+                              for n, v in s["nuisance"].items())
+                  + "), and its rectification, odd in a_i, goes into K1, K3 and Kip."]
+    else:
+        lines += ["With the input axis vertical only, K2 is measured with K0 (`K0+K2`)."]
+    lines += [""]
     if result.error_budget:
         names = [c.name for c in result.coefficients]
         lines += ["## Error budget", "", "Shift of each estimate, in its sigma, by each "

@@ -230,7 +230,7 @@ def test_synchronous_k2_within_3_sigma_with_the_ieee_836_sigma(synchronous_resul
     kq = r.coefficient("Kq")
     assert kq.estimate == pytest.approx(kq.truth, rel=0.02), (kq.estimate, kq.truth)
     assert not any(c.name.startswith("Kw") for c in r.coefficients)
-    # K1, K3 and Kip take the swing's rectification, odd in a_i (a finding,
+    # K1, K3 and Kip take the swing's rectification (a finding,
     # docs/lab-centrifuge.md): not asserted here
 
 

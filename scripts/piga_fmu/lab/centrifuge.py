@@ -3,18 +3,19 @@ drives PIGA; the lab reads the encoder counts only, takes each dwell's mean gimb
 fits K0, K1, K2, K3 and the arm-rate terms by weighted least squares. Truth:
 piga_fmu.coefficients, never a fit of these runs.
 
-Why the platform is held fixed to the arm (platform_mode 0, "position mode"). A constant
-input-axis load needs the case to turn with the load's direction, that is with the arm. A
-synchronously counter-rotating platform (mode 1) keeps the case still in the lab, so the
-centripetal load then turns *in the case* (a_i = A cos phi): a high-g tumble whose gimbal
-swings instead of turning, and whose quasi-static mean over an arm revolution holds
-(K2 + Koo) A^2 / 2, never K2 alone (the FMU's mean is not even that: the swing rectifies;
-docs/lab-centrifuge.md gives the numbers). Turning with the arm, the case has the arm rate W
-about its pendulous axis (up). The PIGA senses it: Kw_p W (the misalignment, -delta_o W),
-Kw_pp W^2, and the servo lag's third-order terms a_i a_p W and a_i W^2. With W^2 = a g0 / R
-these go as sqrt(a), |a|, a^1.5, a |a|; the design (input axis inward and outward, the arm
-turning both ways) and their own regressors keep them out of K2 (docs/lab-centrifuge.md
-derives the bias when they are not).
+Two platform modes (fixture.platform, docs/lab-centrifuge.md).
+- "fixed" (platform_mode 0, position mode): the case turns with the arm, so the load on a
+  radial input axis is constant, and the case has the arm rate W about its pendulous axis
+  (up). The PIGA senses it: Kw_p W (the misalignment, -delta_o W), Kw_pp W^2, and the servo
+  lag's third-order terms a_i a_p W and a_i W^2. With W^2 = a g0 / R these go as sqrt(a),
+  |a|, a^1.5, a |a| on one radius (fixture.arm_radii may list more); the design (input axis
+  inward and outward, the arm turning both ways) and their own regressors keep them out of
+  K2 (docs/lab-centrifuge.md derives the bias when they are not). Each dwell gives one mean
+  rate.
+- "synchronous" (platform_mode 1): the case keeps its orientation in the lab and sees no arm
+  rate; the load turns in the case at W. The input axis vertical (up, down) or 45 deg from it
+  (the load's share on it then swings the gimbal); the counted angle is fitted in the time
+  domain with the model equation's terms integrated along every dwell (run_synchronous).
 
 The radius. An input a_i -> (1 + e) a_i (e = radius_error + 2 arm_rate_error) moves K1 by
 e K1, K2 by 2 e K2 and K3 by 3 e K3: K1 takes it, K2 does not see it. fit.k1 "estimate"
@@ -556,7 +557,7 @@ def sync_terms(mounts):
     tilted = any(m.startswith("tilted") for m in mounts)
     t = []
     if tilted:
-        swing = "takes the swing's rectification (odd in a_i; docs/lab-centrifuge.md)"
+        swing = "takes the swing's rectification (docs/lab-centrifuge.md)"
         t += [("K0", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai), lambda c, p: c["K0"], ""),
               ("K1", "rad/s/g", lambda ai, ao, ap, q: ai, lambda c, p: c["K1"], swing),
               ("K2", "rad/s/g^2", lambda ai, ao, ap, q: ai ** 2, lambda c, p: c["K2"], ""),
@@ -572,7 +573,7 @@ def sync_terms(mounts):
            lambda c, p: c["K1"] * c["delta_p"], "minus the a_o term"),
           ("Kio", "rad/s/g^2", lambda ai, ao, ap, q: ai * ao, lambda c, p: c["Kio"], ""),
           ("Kip", "rad/s/g^2", lambda ai, ao, ap, q: ai * ap, lambda c, p: c["Kip"],
-           "with a tilted mount it takes the swing's rectification (odd in a_i)"),
+           "with a tilted mount it takes the swing's rectification"),
           ("Koo", "rad/s/g^2", lambda ai, ao, ap, q: ao ** 2, lambda c, p: c["Koo"], ""),
           ("Kpp", "rad/s/g^2", lambda ai, ao, ap, q: ap ** 2, lambda c, p: c["Kpp"], ""),
           ("Kpo", "rad/s/g^2", lambda ai, ao, ap, q: ao * ap, lambda c, p: c["Kpo"], ""),

@@ -134,7 +134,14 @@ def sync_markdown(result, command, plots):
                   "mounts swing the gimbal; the swing's lag is fitted (nuisance: "
                   + ", ".join(f"{n} {v['estimate']:+.3e} +- {v['sigma']:.1e}"
                               for n, v in s["nuisance"].items())
-                  + "), and its rectification, odd in a_i, goes into K1, K3 and Kip."]
+                  + "), and its rectification goes into K1, K3 and Kip."]
+        k2 = result.coefficient("K2")
+        lines += ["", "## K2 with and without counter-rotation", "",
+                  f"Here the case sees no arm rate: K2 - truth = {k2.estimate - k2.truth:+.3e} "
+                  f"rad/s/g^2 ({k2.normalised_error:+.2f} sigma). Without counter-rotation "
+                  "(position mode, `piga-fmu lab centrifuge`) the arm rate biases K2 unless "
+                  "its terms are fitted; that report gives the bias of a fit without them, "
+                  "measured and by formula."]
     else:
         lines += ["With the input axis vertical only, K2 is measured with K0 (`K0+K2`)."]
     lines += [""]
@@ -163,6 +170,23 @@ def markdown(result, command, plots):
     for c in result.coefficients:
         lines.append(f"| {c.name} | {c.unit} | {c.estimate:+.6e} | {c.sigma:.2e} | "
                      f"{c.truth:+.6e} | {c.normalised_error:+.2f} | {c.note} |")
+    bias = s.get("without_arm_rate_terms")
+    if bias:
+        k2 = result.coefficient("K2")
+        lines += ["", "## K2 without counter-rotation: the arm-rate terms left out", "",
+                  "The case turns with the arm. The same readings fitted without the arm-rate "
+                  "terms, as if the platform counter-rotated:", "",
+                  "| K2 | rad/s/g^2 |", "|---|---|",
+                  f"| with the arm-rate terms, estimate - truth | {k2.estimate - k2.truth:+.3e} "
+                  f"({k2.normalised_error:+.2f} sigma) |",
+                  f"| without them, measured (estimate - truth) | {bias['measured']['K2']:+.3e} |",
+                  f"| without them, predicted by the truth model | "
+                  f"{bias['predicted_exact']['K2']:+.3e} |",
+                  f"| without them, predicted to leading order | "
+                  f"{bias['predicted_leading_order']['K2']:+.3e} |",
+                  f"| that fit's sigma (counting) | {bias['sigma']['K2']:.2e} |", "",
+                  "The synchronous platform (`--plan .../centrifuge-synchronous.json`) removes "
+                  "the arm rate itself (docs/lab-centrifuge.md)."]
     lines += ["", "## Error budget", "", "Shift of each estimate, in its sigma, by each "
               "fixture error source (the model equation with the truth through the fit's "
               "estimator).", ""]

@@ -670,6 +670,11 @@ def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
         platform="synchronous", test_time=float(sum(r.simulated for r in runs)),
         wall_time=time.perf_counter() - started, readings=len(runs),
         samples=int(sum(len(r.t) for r in runs)), residual_rms_counts=result.rms / count,
+        # against the encoder's own noise: a count's quantisation and its encoder_noise
+        chi2=float(sum(r @ r for r in result.residuals)) / (
+            count ** 2 * (1 / 12 + piga_values.get("encoder_noise", 0.0) ** 2)),
+        dof=int(sum(len(r.t) for r in runs) - len(names)
+                - sum(b[2].shape[1] for b in blocks)),
         g0=G0, definition=coeffs.DEFINITION,
         nuisance={n: dict(estimate=result.value(n), sigma=float(result.std[i]))
                   for i, n in enumerate(result.names) if n in SWING})

@@ -111,6 +111,10 @@ def run_cli(*args, capsys):
     ('{"fixture": {"levels": [1, 2]}}', "unknown plan key 'fixture.levels'"),
     ('{"fixture": {"levels_g": [1, 2]}}', "fixture.levels_g must list at least 3"),
     ('{"fixture": {"mounts": ["sideways"]}}', "fixture.mounts"),
+    ('{"fixture": {"arm_radii": [1.0, 1.0]}}', "fixture.arm_radii must list distinct"),
+    ('{"fixture": {"arm_radius": 1.0}}', "unknown plan key 'fixture.arm_radius'"),
+    ('{"fixture": {"platform": "free"}}', "fixture.platform = 'free' must be"),
+    ('{"fixture": {"platform": "synchronous"}}', "must list some of up, down"),
     ('{"fit": {"k1": "fixed"}}', "fit.k1_value must be a number"),
     ('{"simulation": {"step": 0.5}}', "simulation.step = 0.5"),
     ('{"procedure": "tumble"}', "a plan of procedure 'tumble'"),
@@ -159,3 +163,96 @@ def test_mean_rate_from_counts_over_whole_revolutions():
     assert abs(rate - E) <= 3 * sigma, (rate - E, sigma)
     biased, sigma_b, _, _ = centrifuge.mean_rate(t, counts, cpr)
     assert abs(biased - E) > 3 * sigma_b, (biased - E, sigma_b)
+
+
+def counting_correlation(result, a, b):
+    """corr(a, b) of the fit's estimates (the Birge widening cancels in a correlation)."""
+    import numpy as np
+    f = result.data["fit"]
+    sd = np.sqrt(np.diag(f.covariance))
+    i, j = f.names.index(a), f.names.index(b)
+    return f.covariance[i, j] / (sd[i] * sd[j])
+
+
+def test_a_second_arm_radius_separates_k3_from_the_arm_rate_terms(default_result):
+    """On one radius W^2 = a g0 / R makes the servo lag's a_i W^2 term an a |a| column that
+    leans on K3 (correlation -0.98); a second radius at the same loads changes W and not a, so
+    K3's counting sigma falls several-fold and the correlation well below 0.9."""
+    plan = plans.load("centrifuge")
+    plan["fixture"].update(arm_radii=[1.0, 2.0], levels_g=[1.0, 4.0, 7.0, 10.0])
+    two = centrifuge.run_test(plan)
+    one_rho = counting_correlation(default_result, "K3", "Kaw_ipp")
+    two_rho = counting_correlation(two, "K3", "Kaw_ipp")
+    assert abs(one_rho) > 0.95 and abs(two_rho) < 0.8, (one_rho, two_rho)
+    counting = lambda r: r.coefficient("K3").sigma / r.summary["sigma_scale"]
+    assert counting(two) < 0.3 * counting(default_result), (counting(two),
+                                                            counting(default_result))
+    k2 = two.coefficient("K2")
+    assert abs(k2.normalised_error) <= 3.0 and k2.sigma <= 1e-7 * two.coefficient("K1").truth
+    assert abs(two.coefficient("K3").normalised_error) <= 3.0
+    assert sorted(set(two.data["radius"])) == [1.0, 2.0]
+
+
+SYNCHRONOUS = os.path.join(os.path.dirname(plans.__file__), "plans",
+                           "centrifuge-synchronous.json")
+
+
+@pytest.fixture(scope="module")
+def synchronous_result():
+    """The shipped synchronous plan, as `piga-fmu lab centrifuge --plan
+    .../centrifuge-synchronous.json` runs it."""
+    return centrifuge.run_test(plans.load("centrifuge", SYNCHRONOUS))
+
+
+def test_the_synchronous_fit_explains_the_counts_to_their_quantisation(synchronous_result):
+    """The time-domain fit (the model equation's terms integrated at the lab's inputs, the
+    swing's lag terms, the angle's periodic parts at the counted alpha) leaves each dwell's
+    residual near the encoder's quantisation (1/sqrt(12) count) and its noise: without the
+    phi -+ alpha harmonics (the load turning relative to the gimbal) and the swing's lag it is
+    4 counts at 10 g."""
+    rms = synchronous_result.data["residual_rms"]
+    assert max(rms) < 0.4, rms
+    assert min(rms) > 12 ** -0.5
+
+
+def test_synchronous_k2_within_3_sigma_with_the_ieee_836_sigma(synchronous_result):
+    """K2 from the tilted mounts (the load's share on the input axis, swinging the gimbal)
+    within 3 sigma, its sigma <= 1e-7 K1 per g; the even terms that the swing does not reach
+    within 3 sigma too. The case sees no arm rate: none is fitted. The servo lag of the load
+    turning about the input axis (Kq, a nuisance) within 2 % of its leading-order truth."""
+    r = synchronous_result
+    k2, k1 = r.coefficient("K2"), r.coefficient("K1")
+    assert abs(k2.normalised_error) <= 3.0, (k2.estimate, k2.sigma, k2.truth)
+    assert k2.sigma <= 1e-7 * k1.truth, (k2.sigma, 1e-7 * k1.truth)
+    for name in ("K0", "Koo", "Kpp", "Kpo", "K1*delta_o"):
+        c = r.coefficient(name)
+        assert abs(c.normalised_error) <= 3.0, (name, c.estimate, c.sigma, c.truth)
+    kq = r.coefficient("Kq")
+    assert kq.estimate == pytest.approx(kq.truth, rel=0.02), (kq.estimate, kq.truth)
+    assert not any(c.name.startswith("Kw") for c in r.coefficients)
+    # K1, K3 and Kip take the swing's rectification (a finding,
+    # docs/lab-centrifuge.md): not asserted here
+
+
+def test_synchronous_vertical_input_axis_only(synchronous_result):
+    """The input axis up and down only: no swing, K2 and K3 go with K0 and K1 (a_i = +-1 g),
+    and every term is within 3 sigma of the truth (the same dwells as the shipped plan's)."""
+    plan = plans.load("centrifuge", SYNCHRONOUS)
+    plan["fixture"]["mounts"] = ["up", "down"]
+    r = centrifuge.run_test(plan)
+    names = [c.name for c in r.coefficients]
+    assert names[:2] == ["K0+K2", "K1+K3"] and "K2" not in names
+    for c in r.coefficients:
+        if c.name != "Kq":
+            assert abs(c.normalised_error) <= 3.0, (c.name, c.estimate, c.sigma, c.truth)
+    assert max(r.data["residual_rms"]) < 0.35
+
+
+def test_the_synchronous_report(synchronous_result, tmp_path):
+    from piga_fmu.lab.centrifuge_report import write_report
+    text = open(write_report(synchronous_result, str(tmp_path), "test")).read()
+    assert "| K2 |" in text and "synchronous" in text
+    for name in ("residuals.png", "angle_residual.png"):
+        assert os.path.getsize(tmp_path / name) > 1000
+    doc = json.loads(json.dumps(synchronous_result.as_json()))
+    assert doc["platform"] == "synchronous" and doc["coefficients"][2]["name"] == "K2"

@@ -3,18 +3,19 @@ drives PIGA; the lab reads the encoder counts only, takes each dwell's mean gimb
 fits K0, K1, K2, K3 and the arm-rate terms by weighted least squares. Truth:
 piga_fmu.coefficients, never a fit of these runs.
 
-Why the platform is held fixed to the arm (platform_mode 0, "position mode"). A constant
-input-axis load needs the case to turn with the load's direction, that is with the arm. A
-synchronously counter-rotating platform (mode 1) keeps the case still in the lab, so the
-centripetal load then turns *in the case* (a_i = A cos phi): a high-g tumble whose gimbal
-swings instead of turning, and whose quasi-static mean over an arm revolution holds
-(K2 + Koo) A^2 / 2, never K2 alone (the FMU's mean is not even that: the swing rectifies;
-docs/lab-centrifuge.md gives the numbers). Turning with the arm, the case has the arm rate W
-about its pendulous axis (up). The PIGA senses it: Kw_p W (the misalignment, -delta_o W),
-Kw_pp W^2, and the servo lag's third-order terms a_i a_p W and a_i W^2. With W^2 = a g0 / R
-these go as sqrt(a), |a|, a^1.5, a |a|; the design (input axis inward and outward, the arm
-turning both ways) and their own regressors keep them out of K2 (docs/lab-centrifuge.md
-derives the bias when they are not).
+Two platform modes (fixture.platform, docs/lab-centrifuge.md).
+- "fixed" (platform_mode 0, position mode): the case turns with the arm, so the load on a
+  radial input axis is constant, and the case has the arm rate W about its pendulous axis
+  (up). The PIGA senses it: Kw_p W (the misalignment, -delta_o W), Kw_pp W^2, and the servo
+  lag's third-order terms a_i a_p W and a_i W^2. With W^2 = a g0 / R these go as sqrt(a),
+  |a|, a^1.5, a |a| on one radius (fixture.arm_radii may list more); the design (input axis
+  inward and outward, the arm turning both ways) and their own regressors keep them out of
+  K2 (docs/lab-centrifuge.md derives the bias when they are not). Each dwell gives one mean
+  rate.
+- "synchronous" (platform_mode 1): the case keeps its orientation in the lab and sees no arm
+  rate; the load turns in the case at W. The input axis vertical (up, down) or 45 deg from it
+  (the load's share on it then swings the gimbal); the counted angle is fitted in the time
+  domain with the model equation's terms integrated along every dwell (run_synchronous).
 
 The radius. An input a_i -> (1 + e) a_i (e = radius_error + 2 arm_rate_error) moves K1 by
 e K1, K2 by 2 e K2 and K3 by 3 e K3: K1 takes it, K2 does not see it. fit.k1 "estimate"
@@ -42,6 +43,11 @@ SIGN = {"outward": -1.0, "inward": 1.0}           # sign of the centripetal load
 EARTH_RATE = 7.292115e-05                         # BaseMotion's earth_rate [rad/s]
 EARTH_RADIUS = 6371000.0                          # BaseMotion's earth_radius [m]
 HARMONICS = 3   # of the gimbal angle, in the rate's modulation over a revolution
+# synchronous platform: the case still in the lab, its input axis up or down (the gimbal turns
+# at +-K1 g), or tilted by 45 deg from the vertical (the load then swings the gimbal):
+# (mount_pitch, mount_roll)
+SYNC_MOUNTS = {"up": (-math.pi / 2, 0.0), "down": (math.pi / 2, 0.0),
+               "tilted-up": (-math.pi / 4, 0.0), "tilted-down": (math.pi / 4, 0.0)}
 
 
 # --- the plan ---------------------------------------------------------------------------------
@@ -52,14 +58,23 @@ def check(plan):
                                   and 0.1 <= v <= 100 for v in levels):
         raise UserError("fixture.levels_g must list at least 3 input-axis loads in g, 0.1 to "
                         f"100, not {levels}")
-    for key in ("arm_radius", "ramp_time", "min_dwell"):
+    radii = fx["arm_radii"]
+    if not radii or not all(isinstance(r, (int, float)) and not isinstance(r, bool)
+                            and 0.1 <= r <= 20 for r in radii) or len(set(radii)) < len(radii):
+        raise UserError(f"fixture.arm_radii must list distinct arm radii in m, 0.1 to 20, not "
+                        f"{radii}")
+    for key in ("ramp_time", "min_dwell"):
         if not fx[key] > 0:
             raise UserError(f"fixture.{key} = {fx[key]} must be positive")
     if not fx["settle"] >= 0:
         raise UserError(f"fixture.settle = {fx['settle']} must not be negative")
-    if not fx["mounts"] or any(m not in MOUNT_YAW for m in fx["mounts"]):
+    if fx["platform"] not in ("fixed", "synchronous"):
+        raise UserError(f"fixture.platform = {fx['platform']!r} must be \"fixed\" (position "
+                        "mode) or \"synchronous\" (counter-rotating)")
+    mounts = MOUNT_YAW if fx["platform"] == "fixed" else SYNC_MOUNTS
+    if not fx["mounts"] or any(m not in mounts for m in fx["mounts"]):
         raise UserError(f"fixture.mounts {fx['mounts']} must list some of "
-                        f"{', '.join(MOUNT_YAW)}")
+                        f"{', '.join(mounts)} (fixture.platform {fx['platform']!r})")
     if not fx["directions"] or any(d not in (1, -1) for d in fx["directions"]):
         raise UserError(f"fixture.directions {fx['directions']} must list 1 and/or -1 (the "
                         "arm's sense of rotation)")
@@ -94,6 +109,7 @@ def instrument(plan):
 class Run:
     mount: str
     direction: int
+    radius: float            # nominal arm radius [m]
     arm_rate: float          # commanded [rad/s], signed
     a_i: float               # the lab's input-axis load [g0], signed
     rate: float              # the gimbal's mean rate [rad/s]
@@ -105,24 +121,23 @@ class Run:
     modulation: list         # alpha_dot's harmonics 1..HARMONICS over a revolution [rad/s]
 
 
-def base_values(plan, level, mount, direction):
+def base_values(plan, level, mount, direction, radius):
     """BaseMotion's parameters for one run: the true fixture (its errors included)."""
     fx = plan["fixture"]
     values = dict(profile=7, latitude=math.radians(fx["latitude_deg"]),
-                  arm_radius=fx["arm_radius"],
-                  arm_rate=direction * math.sqrt(level * G0 / fx["arm_radius"]),
+                  arm_radius=radius, arm_rate=direction * math.sqrt(level * G0 / radius),
                   arm_ramp_time=fx["ramp_time"], platform_mode=0,
                   mount_yaw=MOUNT_YAW[mount], **fx["errors"])
     values.update(fx["set"])
     return values
 
 
-def lab_input(plan, arm_rate, mount):
+def lab_input(plan, arm_rate, mount, radius):
     """The input-axis load the lab computes from the nominal radius and the commanded rate
     [g0]: centripetal, the Earth's Coriolis (Eotvos) term and gravity's horizontal gradient,
     all radial (docs/basemotion.md)."""
     fx = plan["fixture"]
-    R, lat = fx["arm_radius"], math.radians(fx["latitude_deg"])
+    R, lat = radius, math.radians(fx["latitude_deg"])
     inward = (arm_rate ** 2 * R + 2 * EARTH_RATE * math.sin(lat) * arm_rate * R
               - G0 * R / EARTH_RADIUS)
     return SIGN[mount] * inward / G0
@@ -188,12 +203,12 @@ class Instances:
         self.piga.freeInstance()
 
 
-def run_one(instances, plan, piga_values, k1, level, mount, direction, seed):
+def run_one(instances, plan, piga_values, k1, level, mount, direction, radius, seed):
     """Spin-up, settle, then at least one whole gimbal revolution, read at every step."""
     from ..driver import INPUTS
     bm, pg = instances.pair
     fx, sim = plan["fixture"], plan["simulation"]
-    base = base_values(plan, level, mount, direction)
+    base = base_values(plan, level, mount, direction, radius)
     hold = fx["ramp_time"] + fx["settle"]
     dwell = max(fx["min_dwell"], 1.05 * 2 * math.pi / (abs(k1) * level))
     h = sim["step"]
@@ -223,7 +238,8 @@ def run_one(instances, plan, piga_values, k1, level, mount, direction, seed):
     lat = math.radians(fx["latitude_deg"])
     radial = np.sin(arm[keep]) * (1.0 if mount == "outward" else -1.0)
     earth_i = EARTH_RATE * math.cos(lat) * float(np.mean(radial))
-    return Run(mount, direction, base["arm_rate"], lab_input(plan, base["arm_rate"], mount),
+    return Run(mount, direction, radius, base["arm_rate"],
+               lab_input(plan, base["arm_rate"], mount, radius),
                rate, sigma, turns, float(times[keep][-1] - times[keep][0]), earth_i,
                float(times[-1]), modulation)
 
@@ -295,19 +311,22 @@ def run_test(plan, pair=None):
                             f"{os.path.basename(fmu.path)}")
     k1 = params["m"] * params["l"] * G0 / params["H"]
     fx = plan["fixture"]
+    if fx["platform"] == "synchronous":
+        return run_synchronous(plan, pair, preset, piga_values, params, k1, started)
     runs, seed = [], int(plan["seeds"]["noise"])
     instances = Instances(pair)
     try:
-        for level in fx["levels_g"]:
-            for mount in fx["mounts"]:
-                for direction in fx["directions"]:
-                    runs.append(run_one(instances, plan, piga_values, k1, level, mount,
-                                        direction, seed))
-                    seed += 1
+        for radius in fx["arm_radii"]:
+            for level in fx["levels_g"]:
+                for mount in fx["mounts"]:
+                    for direction in fx["directions"]:
+                        runs.append(run_one(instances, plan, piga_values, k1, level, mount,
+                                            direction, radius, seed))
+                        seed += 1
     finally:
         instances.close()
     data = {key: np.array([getattr(r, key) for r in runs]) for key in
-            ("a_i", "arm_rate", "rate", "sigma", "revolutions", "window", "earth_i",
+            ("a_i", "arm_rate", "radius", "rate", "sigma", "revolutions", "window", "earth_i",
              "simulated")}
     data["w"] = data["arm_rate"]
     data["modulation"] = np.array([r.modulation for r in runs])
@@ -338,7 +357,8 @@ def analyse(plan, preset, params, data, wall):
     names = result.names
     k2 = names.index("K2")
     summary = dict(
-        test_time=float(np.sum(data["simulated"])), wall_time=wall, readings=len(data["rate"]),
+        platform="fixed", test_time=float(np.sum(data["simulated"])), wall_time=wall,
+        readings=len(data["rate"]),
         chi2=result.chi2, dof=result.dof, sigma_scale=birge, k1_mode=ft["k1"],
         sigma_K2_per_K1=float(result.std[k2] / truth["K1"]),
         target_sigma_K2_per_K1=1e-7, g0=G0,
@@ -428,6 +448,277 @@ def error_budget(plan, truth, result, data):
     return budget
 
 
+# --- the synchronous counter-rotating platform -------------------------------------------------
+# The case keeps its orientation in the lab: no arm rate, only the Earth's (constant); the load
+# turns in the case at the arm rate W. Each dwell is read over whole arm turns, and the counted
+# angle is fitted in the time domain: alpha(t) = alpha_0 + integral of sum_k K_k r_k(a(t)) dt
+# (the model equation's terms, integrated along the dwell at the lab's inputs) + the angle's
+# periodic parts at the counted alpha (its harmonics, and those of phi - alpha and phi + alpha:
+# the load turning relative to the gimbal drives the servo at W -+ E, far from quasi-static),
+# one set per dwell. The inputs are held over each communication step as the co-simulation
+# hands them to PIGA, so the integrals are sums of the held values.
+# the periodic parts of each dwell's angle: cos and sin of m phi + n alpha; the load turning
+# relative to the gimbal (phi -+ alpha and their harmonics) and the swing's (2 phi -+ alpha)
+SYNC_LOCAL = [(0, 1), (0, 2), (1, -1), (1, 1), (2, -2), (2, 2), (2, -1), (2, 1), (1, -2),
+              (1, 2)]
+
+
+@dataclass
+class SyncRun:
+    mount: str
+    direction: int
+    radius: float
+    level: float
+    arm_rate: float          # commanded [rad/s]
+    t: np.ndarray            # [s] the dwell's samples, whole arm turns
+    counts: np.ndarray
+    arm: np.ndarray          # the arm's encoder [rad]
+    simulated: float
+
+
+def sync_mount(mount):
+    """The case in the lab (case -> lab) for a synchronous mount: yaw 0, pitch, roll."""
+    pitch, roll = SYNC_MOUNTS[mount]
+    return _rot(1, pitch) @ _rot(0, roll)
+
+
+def _rot(axis, angle):
+    c, s = math.cos(angle), math.sin(angle)
+    m = np.eye(3)
+    i, j = ((1, 2), (2, 0), (0, 1))[axis]
+    m[i, i] = m[j, j] = c
+    m[i, j], m[j, i] = -s, s
+    return m
+
+
+def run_sync_one(instances, plan, piga_values, k1, level, mount, direction, radius, seed):
+    """Spin-up, settle, then whole arm turns covering at least min_dwell and one gimbal
+    revolution at the mount's 1 g share on the input axis."""
+    from ..driver import INPUTS
+    bm, pg = instances.pair
+    fx, sim = plan["fixture"], plan["simulation"]
+    pitch, roll = SYNC_MOUNTS[mount]
+    W = direction * math.sqrt(level * G0 / radius)
+    base = dict(profile=7, latitude=math.radians(fx["latitude_deg"]), arm_radius=radius,
+                arm_rate=W, arm_ramp_time=fx["ramp_time"], platform_mode=1,
+                mount_pitch=pitch, mount_roll=roll, **fx["errors"])
+    base.update(fx["set"])
+    hold = fx["ramp_time"] + fx["settle"]
+    turn = 2 * math.pi / abs(W)
+    need = max(fx["min_dwell"], 1.05 * 2 * math.pi / (abs(k1) * abs(math.sin(pitch))))
+    dwell = math.ceil(need / turn) * turn
+    h = sim["step"]
+    n = int(math.ceil((hold + dwell) / h))
+    times = np.arange(n + 1) * h
+    counts, arm = np.empty(n + 1, dtype=np.int64), np.empty(n + 1)
+    instances.start(base, dict(piga_values, noise_seed=seed), sim["rtol"])
+    b, s = instances.base, instances.piga
+    out_vr = [bm.vr[v] for v in INPUTS] + [bm.vr["fixture_angle"]]
+    in_vr, pulses_vr = [pg.vr[v] for v in INPUTS], [pg.vr["pulses"]]
+    for k in range(n + 1):
+        values = b.getReal(out_vr)
+        s.setReal(in_vr, values[:-1])
+        arm[k] = values[-1]
+        counts[k] = s.getInteger(pulses_vr)[0]
+        if k < n:
+            b.doStep(times[k], h)
+            s.doStep(times[k], h)
+    s.terminate()
+    b.terminate()
+    # the window: from the end of the settling to the last sample within whole arm turns
+    first = int(math.ceil(hold / h - 1e-9))
+    last = first + int(math.floor(dwell / h + 1e-9))
+    keep = slice(first, last + 1)
+    return SyncRun(mount, direction, radius, level, W, times[keep], counts[keep], arm[keep],
+                   float(times[-1]))
+
+
+def sync_inputs(plan, run):
+    """The lab's case inputs at the samples from the nominal radius, the commanded rate and
+    the arm's encoder: a [g0] and da/dt [g0/s] (n x 3), and the Earth rate on the input axis.
+    The load points at the spin axis: W^2 R with the Eotvos term and gravity's gradient
+    (radial), and the Coriolis term of the Earth's horizontal rate (vertical)."""
+    fx = plan["fixture"]
+    lat, R, W, phi = math.radians(fx["latitude_deg"]), run.radius, run.arm_rate, run.arm
+    M = sync_mount(run.mount)
+    inward = W ** 2 * R + 2 * EARTH_RATE * math.sin(lat) * W * R - G0 * R / EARTH_RADIUS
+    up = 2 * EARTH_RATE * math.cos(lat) * W * R
+    c, s = np.cos(phi), np.sin(phi)
+    f = np.stack([-inward * c, -inward * s, G0 + up * s], axis=1)
+    df = np.stack([inward * W * s, -inward * W * c, up * W * c], axis=1)
+    earth = np.array([0.0, EARTH_RATE * math.cos(lat), EARTH_RATE * math.sin(lat)])
+    return f @ M / G0, df @ M / G0, float((M.T @ earth)[0])
+
+
+def sync_terms(mounts):
+    """(name, unit, regressor(ai, ao, ap, turn), truth(model-equation truths, params), note).
+    With the input axis vertical a_i = +-1 g: K2 and K3 go with K0 and K1; a tilted mount puts
+    the load on the input axis and the four separate."""
+    tilted = any(m.startswith("tilted") for m in mounts)
+    t = []
+    if tilted:
+        swing = "takes the swing's rectification (docs/lab-centrifuge.md)"
+        t += [("K0", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai), lambda c, p: c["K0"], ""),
+              ("K1", "rad/s/g", lambda ai, ao, ap, q: ai, lambda c, p: c["K1"], swing),
+              ("K2", "rad/s/g^2", lambda ai, ao, ap, q: ai ** 2, lambda c, p: c["K2"], ""),
+              ("K3", "rad/s/g^3", lambda ai, ao, ap, q: ai ** 3, lambda c, p: c["K3"], swing)]
+    else:
+        t += [("K0+K2", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai),
+               lambda c, p: c["K0"] + c["K2"], "a_i = +-1 g: K2 a_i^2 is K2"),
+              ("K1+K3", "rad/s/g", lambda ai, ao, ap, q: ai,
+               lambda c, p: c["K1"] + c["K3"], "a_i = +-1 g: K3 a_i^3 is K3 a_i")]
+    t += [("K1*delta_o", "rad/s/g", lambda ai, ao, ap, q: ap,
+           lambda c, p: c["K1"] * c["delta_o"], "the a_p term"),
+          ("K1*delta_p", "rad/s/g", lambda ai, ao, ap, q: -ao,
+           lambda c, p: c["K1"] * c["delta_p"], "minus the a_o term"),
+          ("Kio", "rad/s/g^2", lambda ai, ao, ap, q: ai * ao, lambda c, p: c["Kio"], ""),
+          ("Kip", "rad/s/g^2", lambda ai, ao, ap, q: ai * ap, lambda c, p: c["Kip"],
+           "with a tilted mount it takes the swing's rectification"),
+          ("Koo", "rad/s/g^2", lambda ai, ao, ap, q: ao ** 2, lambda c, p: c["Koo"], ""),
+          ("Kpp", "rad/s/g^2", lambda ai, ao, ap, q: ap ** 2, lambda c, p: c["Kpp"], ""),
+          ("Kpo", "rad/s/g^2", lambda ai, ao, ap, q: ao * ap, lambda c, p: c["Kpo"], ""),
+          ("Kioo", "rad/s/g^3", lambda ai, ao, ap, q: ai * ao ** 2, lambda c, p: c["Kioo"], ""),
+          ("Kipp", "rad/s/g^3", lambda ai, ao, ap, q: ai * ap ** 2, lambda c, p: c["Kipp"], ""),
+          ("Kq", "1/g^2", lambda ai, ao, ap, q: q, lambda c, p: sync_lag_truth(p),
+           "nuisance: the servo lag of the load turning about the input axis, a_o a_p' - "
+           "a_p a_o' (leading-order truth cos b (m l g0)^2 / (2 H k_i'))")]
+    return t
+
+
+def sync_lag_truth(params):
+    """The servo lag's -cos b |m l a_perp|^2 Im Phi(j w) / (2 H) (docs/error-model.md) with w
+    the rate of the load relative to the gimbal, E - Omega, Omega the load's own turning about
+    the input axis: the E part is in Kioo, Kipp; the Omega part is Kq (a_o a_p' - a_p a_o' =
+    |a_perp|^2 Omega), leading order Im Phi(j w) = w / k_i'."""
+    ml = params["m"] * params["l"] * G0
+    return math.cos(-params.get("pickoff_bias", 0.0)) * ml ** 2 / (2 * params["H"]
+                                                                  * servo_ki(params))
+
+
+SWING = ["swing lag", "swing lag2", "swing lag3"]
+
+
+def swing_columns(a, da, W, g_i):
+    """The swing's nuisance in the angle (a tilted mount): the servo's closed-loop response of
+    alpha_dot to K1 a_i(t) at the arm rate, to third order (the first three derivatives of
+    a_i): their integrals, a_i, da_i and dda_i less their start values (dda_i = -W^2 (a_i -
+    g_i), g_i the vertical's share on the input axis)."""
+    dda = -W ** 2 * (a[:, 0] - g_i)
+    return [a[:, 0] - a[0, 0], da[:, 0] - da[0, 0], dda - dda[0]]
+
+
+def sync_blocks(plan, runs, cpr, terms):
+    """One (y, X, L) per dwell for fit.fit_blocks: y the counted angle plus the known Earth
+    rate's input-axis share (Kw_i = -1) times t, X the terms' integrals of the held inputs, L
+    the dwell's own start angle and periodic parts."""
+    blocks = []
+    swings = any(m.startswith("tilted") for m in plan["fixture"]["mounts"])
+    for run in runs:
+        a, da, earth_i = sync_inputs(plan, run)
+        ai, ao, ap = a.T
+        turn = ao * da[:, 2] - ap * da[:, 1]
+        h = np.diff(run.t)
+        X = np.column_stack([
+            np.concatenate([[0.0], np.cumsum(np.asarray(f(ai, ao, ap, turn))[:-1] * h)])
+            for _, _, f, _, _ in terms])
+        if swings:
+            g_i = float(sync_mount(run.mount)[2, 0])
+            X = np.column_stack([X] + swing_columns(a, da, run.arm_rate, g_i))
+        tt = run.t - run.t[0]
+        alpha = (run.counts - run.counts[0]) * (2 * math.pi / cpr)
+        cols = [np.ones_like(tt)]
+        for m, n in SYNC_LOCAL:
+            angle = m * run.arm + n * alpha
+            cols += [np.cos(angle), np.sin(angle)]
+        blocks.append((alpha + earth_i * tt, X, np.column_stack(cols)))
+    return blocks
+
+
+def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
+    from .fit import Coefficient, fit_blocks, project_blocks
+    fx = plan["fixture"]
+    runs, seed = [], int(plan["seeds"]["noise"])
+    instances = Instances(pair)
+    try:
+        for radius in fx["arm_radii"]:
+            for level in fx["levels_g"]:
+                for mount in fx["mounts"]:
+                    for direction in fx["directions"]:
+                        runs.append(run_sync_one(instances, plan, piga_values, k1, level,
+                                                 mount, direction, radius, seed))
+                        seed += 1
+    finally:
+        instances.close()
+    cpr = int(piga_values.get("counts_per_rev", 65536))
+    terms = sync_terms(fx["mounts"])
+    blocks = sync_blocks(plan, runs, cpr, terms)
+    names = [t[0] for t in terms]
+    swings = any(m.startswith("tilted") for m in fx["mounts"])
+    if swings:
+        names += SWING
+    # each dwell weighted by its own residual's rms (the swing's unmodelled remainder grows
+    # with the load): a first fit gives it
+    result = fit_blocks(names, blocks)
+    result = fit_blocks(names, blocks, [np.sqrt(np.mean(r ** 2)) for r in result.residuals])
+    truth = coeffs.taylor_coefficients(params)
+    coefficients = [Coefficient(name, unit, float(b), float(sd), float(tr(truth, params)), note)
+                    for (name, unit, _, tr, note), b, sd in zip(terms, result.estimate,
+                                                                result.std)]
+    count = 2 * math.pi / cpr
+    rms = [float(np.sqrt(np.mean(r ** 2)) / count) for r in result.residuals]
+    summary = dict(
+        platform="synchronous", test_time=float(sum(r.simulated for r in runs)),
+        wall_time=time.perf_counter() - started, readings=len(runs),
+        samples=int(sum(len(r.t) for r in runs)), residual_rms_counts=result.rms / count,
+        # against the encoder's own noise: a count's quantisation and its encoder_noise
+        chi2=float(sum(r @ r for r in result.residuals)) / (
+            count ** 2 * (1 / 12 + piga_values.get("encoder_noise", 0.0) ** 2)),
+        dof=int(sum(len(r.t) for r in runs) - len(names)
+                - sum(b[2].shape[1] for b in blocks)),
+        g0=G0, definition=coeffs.DEFINITION,
+        nuisance={n: dict(estimate=result.value(n), sigma=float(result.std[i]))
+                  for i, n in enumerate(result.names) if n in SWING})
+    if "K2" in result.names:
+        summary["sigma_K2_per_K1"] = float(result.std[result.names.index("K2")] / truth["K1"])
+        summary["target_sigma_K2_per_K1"] = 1e-7
+    # the radius and rate errors through the fit: the load scales by 1 + e (e = radius_error
+    # + 2 arm_rate_error) in every term's regressor but the vertical g's
+    err = fx["errors"]
+    e = err["radius_error"] + 2 * err["arm_rate_error"]
+    budget = {}
+    if e:
+        shifted = []
+        for run, block in zip(runs, blocks):
+            a, da, _ = sync_inputs(plan, run)
+            true = _scaled_load(a, run, e)
+            shifted.append(_model_angle(terms, true, da * (1 + e), run.t, coefficients)
+                           - _model_angle(terms, a, da, run.t, coefficients))
+        moved = project_blocks(blocks, shifted)
+        budget[f"radius {err['radius_error']:g} + 2 x rate {err['arm_rate_error']:g} "
+               "(relative)"] = {n: float(v / sd) for n, v, sd in
+                                zip(result.names, moved, result.std)}
+    data = dict(fit=result, runs=runs, residual_rms=np.array(rms),
+                level=np.array([r.level for r in runs]), mount=[r.mount for r in runs],
+                w=np.array([r.arm_rate for r in runs]),
+                radius=np.array([r.radius for r in runs]), counts_per_rad=1.0 / count)
+    return LabResult(PROCEDURE, preset, coefficients, plan, summary, budget, data)
+
+
+def _scaled_load(a, run, e):
+    """The true case load for a relative input error e: the centripetal part (all but the
+    vertical g's share) scaled by 1 + e."""
+    g_case = sync_mount(run.mount).T @ np.array([0.0, 0.0, 1.0])
+    return g_case + (a - g_case) * (1 + e)
+
+
+def _model_angle(terms, a, da, t, coefficients):
+    ai, ao, ap = a.T
+    turn = ao * da[:, 2] - ap * da[:, 1]
+    rate = sum(c.truth * np.asarray(f(ai, ao, ap, turn)) * np.ones_like(ai)
+               for (_, _, f, _, _), c in zip(terms, coefficients))
+    return np.concatenate([[0.0], np.cumsum(rate[:-1] * np.diff(t))])
+
+
 # --- command line -------------------------------------------------------------------------
 def add_arguments(parser):
     from . import command
@@ -477,13 +768,17 @@ def _jsonable(value):
 
 
 def table(result):
-    lines = [f"centrifuge, preset {result.preset}: {result.summary['readings']} dwells, "
-             f"{result.summary['test_time']:.0f} s simulated in "
-             f"{result.summary['wall_time']:.1f} s; chi2/dof "
-             f"{result.summary['chi2'] / result.summary['dof']:.2f}"]
+    s = result.summary
+    head = (f"centrifuge, preset {result.preset}: {s['readings']} dwells, "
+            f"{s['test_time']:.0f} s simulated in {s['wall_time']:.1f} s; ")
+    if s.get("platform") == "synchronous":
+        head += (f"synchronous platform, residual {s['residual_rms_counts']:.3f} counts rms")
+    else:
+        head += f"chi2/dof {s['chi2'] / s['dof']:.2f}"
+    lines = [head]
     for c in result.coefficients:
-        lines.append(f"{c.name:8s} {c.estimate:+.6e} +- {c.sigma:.2e} {c.unit:10s} truth "
+        lines.append(f"{c.name:10s} {c.estimate:+.6e} +- {c.sigma:.2e} {c.unit:10s} truth "
                      f"{c.truth:+.6e}  ({c.normalised_error:+.2f} sigma)")
-    lines.append(f"sigma(K2) / K1 = {result.summary['sigma_K2_per_K1']:.2e} per g "
-                 "(target 1e-7)")
+    if "sigma_K2_per_K1" in s:
+        lines.append(f"sigma(K2) / K1 = {s['sigma_K2_per_K1']:.2e} per g (target 1e-7)")
     return "\n".join(lines)

@@ -174,3 +174,17 @@ def test_both_standards_read_the_same_counts(realistic):
     fmi3 = tumble.run_test(plan)
     assert np.array_equal(fmi3.data["rate"], realistic.data["rate"])
     assert [c.estimate for c in fmi3.coefficients] == [c.estimate for c in realistic.coefficients]
+
+
+def test_a_shipped_plan_by_name(tmp_path, capsys):
+    """--plan takes a shipped plan's name where no such file exists (the centrifuge's
+    synchronous variant), and a wrong name says which names there are."""
+    path = tmp_path / "sync.json"
+    assert cli.main(["lab", "centrifuge", "--plan", "centrifuge-synchronous",
+                     "--write-plan", str(path)]) == 0
+    assert json.loads(path.read_text())["fixture"]["platform"] == "synchronous"
+    assert plans.shipped("centrifuge") == ["centrifuge", "centrifuge-synchronous"]
+    capsys.readouterr()
+    assert cli.main(["lab", "centrifuge", "--plan", "centrifuge-synchronus"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "centrifuge-synchronous" in err, err

@@ -19,7 +19,8 @@ def add_arguments(parser, procedure):
     parser.add_argument("--plan", metavar="FILE",
                         help=f"the test plan (JSON; default: the shipped "
                         f"piga_fmu/lab/plans/{procedure}.json; a file may name only what it "
-                        "changes)")
+                        "changes), or a shipped plan's name: "
+                        + ", ".join(plans.shipped(procedure)))
     parser.add_argument("--write-plan", metavar="FILE",
                         help="write the plan that would run (the default or --plan with the "
                         "options below) to FILE for editing, and stop")

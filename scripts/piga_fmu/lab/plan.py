@@ -17,6 +17,7 @@ The procedure's own sections (the tumble: fixture, poses, dwell) are described i
 """
 import copy
 import json
+import os
 from pathlib import Path
 
 from ..errors import UserError
@@ -81,18 +82,28 @@ def overlay(default, given, where=()):
     return out
 
 
+def shipped(procedure):
+    """The names of a procedure's shipped plans: its default and variants such as
+    centrifuge-synchronous (a name that --plan takes instead of a file)."""
+    return sorted(p.stem for p in PLAN_DIR.glob(f"{procedure}*.json"))
+
+
 def load(procedure, path=None):
-    """The plan to run: the shipped default, or a user's file overlaid on it. UserError (one
-    line, naming the file) on an unreadable file, bad JSON, another procedure's plan, an
-    unknown key or a wrong kind."""
+    """The plan to run: the shipped default, or a user's file (or a shipped plan's name, where
+    no such file exists) overlaid on it. UserError (one line, naming the file) on an
+    unreadable file, bad JSON, another procedure's plan, an unknown key or a wrong kind."""
     plan = default_plan(procedure)
     if path is None:
         return plan
+    if not os.path.exists(path) and path in shipped(procedure):
+        path = str(PLAN_DIR / f"{path}.json")
     try:
         with open(path) as f:
             given = json.load(f)
     except OSError as exc:
-        raise UserError(f"plan {path}: {exc.strerror or exc}") from None
+        names = ", ".join(shipped(procedure))
+        raise UserError(f"plan {path}: {exc.strerror or exc} (shipped plans, by name: "
+                        f"{names})") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise UserError(f"plan {path}: not a JSON file ({exc})") from None
     if not isinstance(given, dict):

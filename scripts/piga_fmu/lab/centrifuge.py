@@ -34,7 +34,7 @@ from .. import coefficients as coeffs
 from .. import presets
 from ..errors import UserError
 from . import plan as plans
-from .fit import LabResult, Term, compare, fit
+from .fit import LabResult, Term, compare, fit, fit_counted_angle
 
 G0 = coeffs.G0
 PROCEDURE = "centrifuge"
@@ -156,19 +156,11 @@ def mean_rate(t, counts, counts_per_rev, arm=None):
         raise UserError(f"a dwell of {t[-1] - t[0]:.3g} s holds no whole gimbal revolution: "
                         "raise fixture.min_dwell")
     tt, angle = t - t[0], c * (2 * math.pi / counts_per_rev)
-    cols = [np.ones_like(tt), tt]
-    for k in range(1, HARMONICS + 1):
-        cols += [np.cos(k * angle), np.sin(k * angle)]
-    if arm is not None:
-        # the first harmonic of the arm's own angle (its encoder): what turns with the arm in
-        # the lab, such as gravity's share in the arm plane of a tilted spin axis, makes the
-        # input-axis load oscillate once per arm revolution; its integral is taken here, not
-        # in E
-        cols += [np.cos(arm), np.sin(arm)]
-    X = np.column_stack(cols)
-    theta, *_ = np.linalg.lstsq(X, angle, rcond=None)
-    resid = angle - X @ theta
-    cov = np.linalg.inv(X.T @ X) * float(resid @ resid) / max(1, len(tt) - X.shape[1])
+    # the first harmonic of the arm's own angle (its encoder): what turns with the arm in the
+    # lab, such as gravity's share in the arm plane of a tilted spin axis, makes the input-axis
+    # load oscillate once per arm revolution; its integral is taken here, not in E
+    extra = [np.cos(arm), np.sin(arm)] if arm is not None else []
+    theta, cov = fit_counted_angle(tt, angle, HARMONICS, extra)
     # alpha_dot = E / (1 + sum_k k (p_k sin - q_k cos)): its k-th harmonic is k E |p_k, q_k|
     # to first order, the rate's modulation over a revolution
     modulation = [k * abs(theta[1]) * math.hypot(theta[2 * k], theta[2 * k + 1])

@@ -47,6 +47,7 @@ from .. import error_model as em
 from .. import identify
 from ..errors import UserError
 from . import plan as plans
+from .fit import fit_counted_angle
 
 PROCEDURE = "rate-table"
 G = 9.80665
@@ -131,13 +132,7 @@ def harmonics_from_counts(t, counts, counts_per_rev):
     # the counter counts from alpha = 0 (alpha_start): the counted angle is alpha itself,
     # whose phase the harmonics need
     tt, angle = t - t[0], counts * (2 * math.pi / counts_per_rev)
-    cols = [np.ones_like(tt), tt]
-    for k in range(1, HARMONICS_ANGLE + 1):
-        cols += [np.cos(k * angle), np.sin(k * angle)]
-    X = np.column_stack(cols)
-    theta, *_ = np.linalg.lstsq(X, angle, rcond=None)
-    resid = angle - X @ theta
-    cov = np.linalg.inv(X.T @ X) * float(resid @ resid) / max(1, len(tt) - X.shape[1])
+    theta, cov = fit_counted_angle(tt, angle, HARMONICS_ANGLE)
 
     def vector(th):
         f = np.zeros_like(ALPHA)

@@ -155,6 +155,7 @@ static void restore(Instance *inst, const Snapshot *s)
         inst->input_set[i] = s->input_set[i] != 0;
     }
     memcpy(inst->input_derivative, s->input_derivative, sizeof s->input_derivative);
+    inst->inputs_as_loaded = 0;
 }
 
 Status instance_get_fmu_state(Instance *inst, void **state)

@@ -83,6 +83,7 @@ static void set_start_values(Instance *inst)
     memset(inst->input_derivative, 0, sizeof inst->input_derivative);
     memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);
     memset(inst->input_set, 0, sizeof inst->input_set);
+    inst->inputs_as_loaded = 0;
     inst->time = inst->start_time = inst->last_successful_time = 0.0;
     inst->stop_time = 0.0;
     inst->stop_time_defined = 0;
@@ -292,18 +293,32 @@ Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size
             return STATUS_DISCARD;
         }
     }
+    /* (the next step sees changes; a master that sets the same values again changes nothing,
+     * which the model's inputs_as_loaded keeps) */
+    const int intermediate = inst->state == ST_INTERMEDIATE_UPDATE;
+    int changed = 0;
     for (size_t i = 0; i < nvr; i++) {
-        if (MODEL_VARIABLES[vr[i]].causality == CAUS_INPUT)
-            inst->input_set[vr[i]] = 1;
-        if (inst->state == ST_INTERMEDIATE_UPDATE)
-            inst->intermediate_set[vr[i]] = 1;
-        if (type == TYPE_REAL)
-            inst->real[vr[i]] = ((const double *)values)[i];  /* the next step sees changes */
-        else if (type == TYPE_BOOLEAN)
-            inst->boolean[vr[i]] = ((const int32_t *)values)[i] != 0;
-        else
-            inst->integer[vr[i]] = ((const int32_t *)values)[i];
+        const unsigned r = vr[i];
+        if (MODEL_VARIABLES[r].causality == CAUS_INPUT) {
+            changed |= !inst->input_set[r];
+            inst->input_set[r] = 1;
+        }
+        if (intermediate)
+            inst->intermediate_set[r] = 1;
+        if (type == TYPE_REAL) {
+            const double x = ((const double *)values)[i];
+            changed |= memcmp(&inst->real[r], &x, sizeof x) != 0;  /* (bits: -0.0 is new) */
+            inst->real[r] = x;
+        } else {
+            int32_t *to = type == TYPE_BOOLEAN ? &inst->boolean[r] : &inst->integer[r];
+            const int32_t x = type == TYPE_BOOLEAN ? ((const int32_t *)values)[i] != 0
+                                                   : ((const int32_t *)values)[i];
+            changed |= *to != x;
+            *to = x;
+        }
     }
+    if (changed)
+        inst->inputs_as_loaded = 0;
     return STATUS_OK;
 }
 
@@ -369,6 +384,7 @@ Status instance_set_input_derivatives(Instance *inst, const unsigned vr[], size_
         inst->input_derivative[vr[i]][order[i] - 1] = value[i];
         inst->input_derivative_set[vr[i]] |= (uint8_t)(1u << (order[i] - 1));
     }
+    inst->inputs_as_loaded = 0;
     return STATUS_OK;
 }
 
@@ -454,6 +470,31 @@ static int input_derivatives_leave_range(Instance *inst, double h)
     return 0;
 }
 
+/* Whether the master set any input derivative for this step: a word at a time, as most
+ * masters set none (the constant-input step's common case). */
+static int input_derivatives_given(const Instance *inst)
+{
+    uint64_t any = 0;
+    size_t i = 0;
+    for (; i + sizeof any <= MODEL_N_VR; i += sizeof any) {
+        uint64_t w;
+        memcpy(&w, inst->input_derivative_set + i, sizeof w);
+        any |= w;
+    }
+    for (; i < MODEL_N_VR; i++)
+        any |= inst->input_derivative_set[i];
+    return any != 0;
+}
+
+/* The derivatives used up after a step: the next step's inputs without them are new. */
+static void input_derivatives_used_up(Instance *inst, int given)
+{
+    if (!given)
+        return;
+    memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);
+    inst->inputs_as_loaded = 0;
+}
+
 int instance_offers_intermediate_update(const Instance *inst)
 {
     return inst->host.intermediate_update && inst->state == ST_STEP_COMPLETE;
@@ -503,14 +544,15 @@ Status instance_do_step(Instance *inst, double t, double h)
     }
     inst->time = t;  /* within rounding of the FMU's own time: the master's clock rules */
     /* before anything changes: the step the derivatives describe is known only now */
-    if (input_derivatives_leave_range(inst, h)) {
+    const int given = input_derivatives_given(inst);
+    if (given && input_derivatives_leave_range(inst, h)) {
         inst->last_successful_time = t;
         inst->state = ST_STEP_FAILED;
         return STATUS_DISCARD;
     }
     if (t_end == t) {  /* h below half an ulp of t: no time passes, nothing changes */
         inst->last_successful_time = t;
-        memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);  /* used up */
+        input_derivatives_used_up(inst, given);
         const char *bad = instance_nonfinite_output(inst);  /* (a restored state's) */
         if (bad) {
             log_discard(inst, "%s: output %s is not a finite number at t = %.17g", inst->call,
@@ -525,7 +567,7 @@ Status instance_do_step(Instance *inst, double t, double h)
     inst->step_start = t_start;
     inst->step_end = t_end;
     Status status = model_do_step(inst, t_end, &reached);
-    memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);  /* used up */
+    input_derivatives_used_up(inst, given);
     const char *bad = status == STATUS_ERROR ? NULL : instance_nonfinite_output(inst);
     if (bad) {
         log_discard(inst, "%s: output %s is not a finite number at t = %.17g", inst->call,

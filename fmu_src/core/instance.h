@@ -96,6 +96,11 @@ typedef struct {
      * it lives inside one step) */
     uint8_t intermediate_set[MODEL_N_VR];
     double step_start, step_end;  /* the communication step being taken (intermediate update) */
+    /* Set by the model when it takes a step's inputs and wants to know at the next step whether
+     * they are still those (a constant hold's fast path); the core clears it whenever a
+     * variable's value, an input's set flag or an input derivative changes, and at
+     * instantiation, reset and restore. Not part of FMU states. */
+    int32_t inputs_as_loaded;
 
     double time, start_time, stop_time, last_successful_time;
     int stop_time_defined;

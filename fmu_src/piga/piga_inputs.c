@@ -80,12 +80,23 @@ OdeInputs piga_load_inputs(Instance *inst, double t, double t_end, int first)
 {
     ModelData *m = &inst->model;
     BaseMotion *u = &m->motion;
-    MotionSample x;
-    piga_motion_samples(inst, t, &x);
-    if (!first && m->params.pickoff_noise <= 0.0 && base_rate_hold_unchanged(u, &x)) {
-        base_rate_hold_continue(u, t, t_end);  /* the same constant inputs: the fast path */
+    /* Constant inputs, as the hold held them in the step before, and none set to other
+     * values since (the core's inputs_as_loaded): the samples would be those of the step
+     * before, which the hold found unchanged, and base_rate_hold_continue changes nothing
+     * that test reads. Not with estimate_domega, whose samples depend on the time. */
+    const int constant = !first && m->params.pickoff_noise <= 0.0;
+    if (constant && inst->inputs_as_loaded && !m->params.estimate_domega) {
+        base_rate_hold_continue(u, t, t_end);
         return ODE_INPUTS_SAME;
     }
+    MotionSample x;
+    piga_motion_samples(inst, t, &x);
+    if (constant && base_rate_hold_unchanged(u, &x)) {
+        base_rate_hold_continue(u, t, t_end);  /* the same constant inputs: the fast path */
+        inst->inputs_as_loaded = 1;
+        return ODE_INPUTS_SAME;
+    }
+    inst->inputs_as_loaded = 0;
     inst->res.before = *u;
     const HoldChange hold = base_rate_hold_next(u, !first, t, t_end, &x);
     int changed = hold.changed;

@@ -2,6 +2,7 @@
  * initialization, variable access through the generated variable table, and the guards of
  * the communication step. */
 #include <ctype.h>
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -134,6 +135,14 @@ int instance_init(Instance *inst, const Host *host, const char *name, int loggin
         instance_release(inst);
         return -1;
     }
+    for (int vr = 0; vr < MODEL_N_VR; vr++) {
+        const VariableInfo *v = &MODEL_VARIABLES[vr];
+        const int real = v->name && v->type == TYPE_REAL;
+        const int input = real && v->causality == CAUS_INPUT;
+        inst->real_input_lo[vr] = input ? fmax(v->min, -DBL_MAX) : HUGE_VAL;
+        inst->real_input_hi[vr] = input ? fmin(v->max, DBL_MAX) : -HUGE_VAL;
+        inst->real_readable[vr] = real && v->causality != CAUS_INDEPENDENT;
+    }
     set_start_values(inst);
     inst->state = ST_INSTANTIATED;
     return 0;
@@ -217,8 +226,10 @@ Status instance_exit_initialization(Instance *inst)
 
 /* --- variable access ------------------------------------------------------------------- */
 
-Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
-                    void *values)
+/* get_typed and set_typed are inlined with a constant type each, so that the compiler drops
+ * the other types' branches from the per-value loops (the masters' per-step calls). */
+static inline __attribute__((always_inline)) Status
+get_typed(Instance *inst, VariableType type, const unsigned vr[], size_t nvr, void *values)
 {
     if (nvr == 0)
         return STATUS_OK;
@@ -247,6 +258,30 @@ Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size
     return STATUS_OK;
 }
 
+/* Real variables that read their values, the common call: true if it was that one. */
+static int get_reals(Instance *inst, const unsigned vr[], size_t nvr, double values[])
+{
+    for (size_t i = 0; i < nvr; i++)
+        if (!(vr[i] < MODEL_N_VR && inst->real_readable[vr[i]]))
+            return 0;
+    model_refresh(inst);
+    for (size_t i = 0; i < nvr; i++)
+        values[i] = inst->real[vr[i]];
+    return 1;
+}
+
+Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    void *values)
+{
+    if (type == TYPE_REAL && vr && values && get_reals(inst, vr, nvr, values))
+        return STATUS_OK;
+    switch (type) {
+    case TYPE_REAL: return get_typed(inst, TYPE_REAL, vr, nvr, values);
+    case TYPE_BOOLEAN: return get_typed(inst, TYPE_BOOLEAN, vr, nvr, values);
+    default: return get_typed(inst, TYPE_INTEGER, vr, nvr, values);
+    }
+}
+
 /* Which variables may be set in which state (FMI 2.0 section 4.2.4 table). */
 static int settable(const Instance *inst, const VariableInfo *v)
 {
@@ -259,8 +294,9 @@ static int settable(const Instance *inst, const VariableInfo *v)
     return v->variability == VAR_TUNABLE;
 }
 
-Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
-                    const void *values)
+static inline __attribute__((always_inline)) Status
+set_typed(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+          const void *values)
 {
     if (nvr == 0)
         return STATUS_OK;
@@ -320,6 +356,43 @@ Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size
     if (changed)
         inst->inputs_as_loaded = 0;
     return STATUS_OK;
+}
+
+/* Real inputs within their ranges, the common call: true if it was that one. */
+static int set_real_inputs(Instance *inst, const unsigned vr[], size_t nvr,
+                           const double values[])
+{
+    for (size_t i = 0; i < nvr; i++) {
+        const unsigned r = vr[i];
+        if (!(r < MODEL_N_VR && values[i] >= inst->real_input_lo[r]
+              && values[i] <= inst->real_input_hi[r]))
+            return 0;
+    }
+    const int intermediate = inst->state == ST_INTERMEDIATE_UPDATE;
+    int changed = 0;
+    for (size_t i = 0; i < nvr; i++) {
+        const unsigned r = vr[i];
+        changed |= !inst->input_set[r] || memcmp(&inst->real[r], &values[i], sizeof values[i]);
+        inst->input_set[r] = 1;
+        if (intermediate)
+            inst->intermediate_set[r] = 1;
+        inst->real[r] = values[i];
+    }
+    if (changed)
+        inst->inputs_as_loaded = 0;
+    return 1;
+}
+
+Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    const void *values)
+{
+    if (type == TYPE_REAL && vr && values && set_real_inputs(inst, vr, nvr, values))
+        return STATUS_OK;
+    switch (type) {
+    case TYPE_REAL: return set_typed(inst, TYPE_REAL, vr, nvr, values);
+    case TYPE_BOOLEAN: return set_typed(inst, TYPE_BOOLEAN, vr, nvr, values);
+    default: return set_typed(inst, TYPE_INTEGER, vr, nvr, values);
+    }
 }
 
 /* --- input and output derivatives ------------------------------------------------------ */

@@ -101,6 +101,12 @@ typedef struct {
      * variable's value, an input's set flag or an input derivative changes, and at
      * instantiation, reset and restore. Not part of FMU states. */
     int32_t inputs_as_loaded;
+    /* From the variable table at instantiation, for the masters' per-step calls: the range a
+     * Real input may be set to (finite; an empty one, +inf to -inf, for any other value
+     * reference, which takes the checks of the general path), and whether vr is a Real that
+     * reads its value (not the independent variable). */
+    double real_input_lo[MODEL_N_VR], real_input_hi[MODEL_N_VR];
+    uint8_t real_readable[MODEL_N_VR];
 
     double time, start_time, stop_time, last_successful_time;
     int stop_time_defined;

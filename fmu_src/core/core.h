@@ -27,7 +27,17 @@ void log_escape(const char *message, const char *doubled, char *out, size_t size
 
 /* 1 (with a logged error) if inst is NULL or its state is not in the mask `allowed`; else
  * sets inst->call for the messages of the call it admits. */
-int instance_call_refused(Instance *inst, const char *call, unsigned allowed);
+int instance_call_checked(Instance *inst, const char *call, unsigned allowed);
+/* The same, inline where it admits a call without a trace to log (every master's per-step
+ * calls): the adapters' per-call cost. */
+static inline int instance_call_refused(Instance *inst, const char *call, unsigned allowed)
+{
+    if (inst && !(inst->log_enabled & LOG_ALL) && (inst->state & allowed)) {
+        inst->call = call;
+        return 0;
+    }
+    return instance_call_checked(inst, call, allowed);
+}
 /* 1 (with a logged error) if p is NULL. */
 int instance_null_argument(Instance *inst, const char *call, const char *arg, const void *p);
 

@@ -33,7 +33,7 @@ static const char *state_name(const Instance *inst, InstanceState s)
 }
 
 /* NULL instance, wrong state: both logged where possible and answered with an error. */
-int instance_call_refused(Instance *inst, const char *call, unsigned allowed)
+int instance_call_checked(Instance *inst, const char *call, unsigned allowed)
 {
     if (!inst)
         return 1;
@@ -95,6 +95,14 @@ static void set_start_values(Instance *inst)
 /* The first output that is not a finite number, or NULL: never hand NaN or inf to a master. */
 const char *instance_nonfinite_output(const Instance *inst)
 {
+    /* (x * 0 is 0 for every finite x, NaN for inf and NaN: one test for all, after every
+     * step; which one, only where it fails) */
+    double any = 0.0;
+#pragma GCC unroll 16
+    for (int i = 0; i < MODEL_N_REAL_OUTPUTS; i++)
+        any += inst->real[MODEL_REAL_OUTPUTS[i]] * 0.0;
+    if (any == 0.0)
+        return NULL;
     for (int i = 0; i < MODEL_N_REAL_OUTPUTS; i++)
         if (!isfinite(inst->real[MODEL_REAL_OUTPUTS[i]]))
             return MODEL_VARIABLES[MODEL_REAL_OUTPUTS[i]].name;
@@ -591,11 +599,17 @@ int instance_intermediate_inputs(Instance *inst, double t)
     return n;
 }
 
+/* fmax(1.0, x) for the finite times here, without the library call */
+static inline double at_least_one(double x)
+{
+    return x > 1.0 ? x : 1.0;
+}
+
 Status instance_do_step(Instance *inst, double t, double h)
 {
     /* Masters that accumulate t += h and masters that compute t = k h differ by rounding
      * that grows with the number of steps (TIME_ROUNDING): accept that, nothing larger. */
-    const double eps = TIME_ROUNDING * fmax(1.0, fabs(inst->time));
+    const double eps = TIME_ROUNDING * at_least_one(fabs(inst->time));
     if (!isfinite(t) || fabs(t - inst->time) > eps) {
         log_error(inst, "%s: currentCommunicationPoint %.17g is not the FMU's time %.17g",
                   inst->call, t, inst->time);
@@ -610,7 +624,7 @@ Status instance_do_step(Instance *inst, double t, double h)
     const double t_end = t + h;
     /* (the rounding of a step end near the stop time is relative to the stop time) */
     if (inst->stop_time_defined
-        && t_end > inst->stop_time + TIME_ROUNDING * fmax(1.0, fabs(inst->stop_time))) {
+        && t_end > inst->stop_time + TIME_ROUNDING * at_least_one(fabs(inst->stop_time))) {
         log_error(inst, "%s: step to %.17g goes past the stop time %.17g", inst->call, t_end,
                   inst->stop_time);
         return STATUS_ERROR;

@@ -281,7 +281,7 @@ static int get_reals(Instance *inst, const unsigned vr[], size_t nvr, double val
 Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
                     void *values)
 {
-    if (type == TYPE_REAL && vr && values && get_reals(inst, vr, nvr, values))
+    if (type == TYPE_REAL && nvr > 0 && vr && values && get_reals(inst, vr, nvr, values))
         return STATUS_OK;
     switch (type) {
     case TYPE_REAL: return get_typed(inst, TYPE_REAL, vr, nvr, values);

@@ -2,6 +2,7 @@
  * initialization, variable access through the generated variable table, and the guards of
  * the communication step. */
 #include <ctype.h>
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -32,7 +33,7 @@ static const char *state_name(const Instance *inst, InstanceState s)
 }
 
 /* NULL instance, wrong state: both logged where possible and answered with an error. */
-int instance_call_refused(Instance *inst, const char *call, unsigned allowed)
+int instance_call_checked(Instance *inst, const char *call, unsigned allowed)
 {
     if (!inst)
         return 1;
@@ -83,6 +84,7 @@ static void set_start_values(Instance *inst)
     memset(inst->input_derivative, 0, sizeof inst->input_derivative);
     memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);
     memset(inst->input_set, 0, sizeof inst->input_set);
+    inst->inputs_as_loaded = 0;
     inst->time = inst->start_time = inst->last_successful_time = 0.0;
     inst->stop_time = 0.0;
     inst->stop_time_defined = 0;
@@ -93,6 +95,14 @@ static void set_start_values(Instance *inst)
 /* The first output that is not a finite number, or NULL: never hand NaN or inf to a master. */
 const char *instance_nonfinite_output(const Instance *inst)
 {
+    /* (x * 0 is 0 for every finite x, NaN for inf and NaN: one test for all, after every
+     * step; which one, only where it fails) */
+    double any = 0.0;
+#pragma GCC unroll 16
+    for (int i = 0; i < MODEL_N_REAL_OUTPUTS; i++)
+        any += inst->real[MODEL_REAL_OUTPUTS[i]] * 0.0;
+    if (any == 0.0)
+        return NULL;
     for (int i = 0; i < MODEL_N_REAL_OUTPUTS; i++)
         if (!isfinite(inst->real[MODEL_REAL_OUTPUTS[i]]))
             return MODEL_VARIABLES[MODEL_REAL_OUTPUTS[i]].name;
@@ -132,6 +142,14 @@ int instance_init(Instance *inst, const Host *host, const char *name, int loggin
         log_error(probe, "%s: out of memory", probe->call);
         instance_release(inst);
         return -1;
+    }
+    for (int vr = 0; vr < MODEL_N_VR; vr++) {
+        const VariableInfo *v = &MODEL_VARIABLES[vr];
+        const int real = v->name && v->type == TYPE_REAL;
+        const int input = real && v->causality == CAUS_INPUT;
+        inst->real_input_lo[vr] = input ? fmax(v->min, -DBL_MAX) : HUGE_VAL;
+        inst->real_input_hi[vr] = input ? fmin(v->max, DBL_MAX) : -HUGE_VAL;
+        inst->real_readable[vr] = real && v->causality != CAUS_INDEPENDENT;
     }
     set_start_values(inst);
     inst->state = ST_INSTANTIATED;
@@ -216,8 +234,10 @@ Status instance_exit_initialization(Instance *inst)
 
 /* --- variable access ------------------------------------------------------------------- */
 
-Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
-                    void *values)
+/* get_typed and set_typed are inlined with a constant type each, so that the compiler drops
+ * the other types' branches from the per-value loops (the masters' per-step calls). */
+static inline __attribute__((always_inline)) Status
+get_typed(Instance *inst, VariableType type, const unsigned vr[], size_t nvr, void *values)
 {
     if (nvr == 0)
         return STATUS_OK;
@@ -246,6 +266,30 @@ Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size
     return STATUS_OK;
 }
 
+/* Real variables that read their values, the common call: true if it was that one. */
+static int get_reals(Instance *inst, const unsigned vr[], size_t nvr, double values[])
+{
+    for (size_t i = 0; i < nvr; i++)
+        if (!(vr[i] < MODEL_N_VR && inst->real_readable[vr[i]]))
+            return 0;
+    model_refresh(inst);
+    for (size_t i = 0; i < nvr; i++)
+        values[i] = inst->real[vr[i]];
+    return 1;
+}
+
+Status instance_get(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    void *values)
+{
+    if (type == TYPE_REAL && nvr > 0 && vr && values && get_reals(inst, vr, nvr, values))
+        return STATUS_OK;
+    switch (type) {
+    case TYPE_REAL: return get_typed(inst, TYPE_REAL, vr, nvr, values);
+    case TYPE_BOOLEAN: return get_typed(inst, TYPE_BOOLEAN, vr, nvr, values);
+    default: return get_typed(inst, TYPE_INTEGER, vr, nvr, values);
+    }
+}
+
 /* Which variables may be set in which state (FMI 2.0 section 4.2.4 table). */
 static int settable(const Instance *inst, const VariableInfo *v)
 {
@@ -258,8 +302,9 @@ static int settable(const Instance *inst, const VariableInfo *v)
     return v->variability == VAR_TUNABLE;
 }
 
-Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
-                    const void *values)
+static inline __attribute__((always_inline)) Status
+set_typed(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+          const void *values)
 {
     if (nvr == 0)
         return STATUS_OK;
@@ -292,19 +337,70 @@ Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size
             return STATUS_DISCARD;
         }
     }
+    /* (the next step sees changes; a master that sets the same values again changes nothing,
+     * which the model's inputs_as_loaded keeps) */
+    const int intermediate = inst->state == ST_INTERMEDIATE_UPDATE;
+    int changed = 0;
     for (size_t i = 0; i < nvr; i++) {
-        if (MODEL_VARIABLES[vr[i]].causality == CAUS_INPUT)
-            inst->input_set[vr[i]] = 1;
-        if (inst->state == ST_INTERMEDIATE_UPDATE)
-            inst->intermediate_set[vr[i]] = 1;
-        if (type == TYPE_REAL)
-            inst->real[vr[i]] = ((const double *)values)[i];  /* the next step sees changes */
-        else if (type == TYPE_BOOLEAN)
-            inst->boolean[vr[i]] = ((const int32_t *)values)[i] != 0;
-        else
-            inst->integer[vr[i]] = ((const int32_t *)values)[i];
+        const unsigned r = vr[i];
+        if (MODEL_VARIABLES[r].causality == CAUS_INPUT) {
+            changed |= !inst->input_set[r];
+            inst->input_set[r] = 1;
+        }
+        if (intermediate)
+            inst->intermediate_set[r] = 1;
+        if (type == TYPE_REAL) {
+            const double x = ((const double *)values)[i];
+            changed |= memcmp(&inst->real[r], &x, sizeof x) != 0;  /* (bits: -0.0 is new) */
+            inst->real[r] = x;
+        } else {
+            int32_t *to = type == TYPE_BOOLEAN ? &inst->boolean[r] : &inst->integer[r];
+            const int32_t x = type == TYPE_BOOLEAN ? ((const int32_t *)values)[i] != 0
+                                                   : ((const int32_t *)values)[i];
+            changed |= *to != x;
+            *to = x;
+        }
     }
+    if (changed)
+        inst->inputs_as_loaded = 0;
     return STATUS_OK;
+}
+
+/* Real inputs within their ranges, the common call: true if it was that one. */
+static int set_real_inputs(Instance *inst, const unsigned vr[], size_t nvr,
+                           const double values[])
+{
+    for (size_t i = 0; i < nvr; i++) {
+        const unsigned r = vr[i];
+        if (!(r < MODEL_N_VR && values[i] >= inst->real_input_lo[r]
+              && values[i] <= inst->real_input_hi[r]))
+            return 0;
+    }
+    const int intermediate = inst->state == ST_INTERMEDIATE_UPDATE;
+    int changed = 0;
+    for (size_t i = 0; i < nvr; i++) {
+        const unsigned r = vr[i];
+        changed |= !inst->input_set[r] || memcmp(&inst->real[r], &values[i], sizeof values[i]);
+        inst->input_set[r] = 1;
+        if (intermediate)
+            inst->intermediate_set[r] = 1;
+        inst->real[r] = values[i];
+    }
+    if (changed)
+        inst->inputs_as_loaded = 0;
+    return 1;
+}
+
+Status instance_set(Instance *inst, VariableType type, const unsigned vr[], size_t nvr,
+                    const void *values)
+{
+    if (type == TYPE_REAL && vr && values && set_real_inputs(inst, vr, nvr, values))
+        return STATUS_OK;
+    switch (type) {
+    case TYPE_REAL: return set_typed(inst, TYPE_REAL, vr, nvr, values);
+    case TYPE_BOOLEAN: return set_typed(inst, TYPE_BOOLEAN, vr, nvr, values);
+    default: return set_typed(inst, TYPE_INTEGER, vr, nvr, values);
+    }
 }
 
 /* --- input and output derivatives ------------------------------------------------------ */
@@ -369,6 +465,7 @@ Status instance_set_input_derivatives(Instance *inst, const unsigned vr[], size_
         inst->input_derivative[vr[i]][order[i] - 1] = value[i];
         inst->input_derivative_set[vr[i]] |= (uint8_t)(1u << (order[i] - 1));
     }
+    inst->inputs_as_loaded = 0;
     return STATUS_OK;
 }
 
@@ -454,6 +551,31 @@ static int input_derivatives_leave_range(Instance *inst, double h)
     return 0;
 }
 
+/* Whether the master set any input derivative for this step: a word at a time, as most
+ * masters set none (the constant-input step's common case). */
+static int input_derivatives_given(const Instance *inst)
+{
+    uint64_t any = 0;
+    size_t i = 0;
+    for (; i + sizeof any <= MODEL_N_VR; i += sizeof any) {
+        uint64_t w;
+        memcpy(&w, inst->input_derivative_set + i, sizeof w);
+        any |= w;
+    }
+    for (; i < MODEL_N_VR; i++)
+        any |= inst->input_derivative_set[i];
+    return any != 0;
+}
+
+/* The derivatives used up after a step: the next step's inputs without them are new. */
+static void input_derivatives_used_up(Instance *inst, int given)
+{
+    if (!given)
+        return;
+    memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);
+    inst->inputs_as_loaded = 0;
+}
+
 int instance_offers_intermediate_update(const Instance *inst)
 {
     return inst->host.intermediate_update && inst->state == ST_STEP_COMPLETE;
@@ -477,11 +599,17 @@ int instance_intermediate_inputs(Instance *inst, double t)
     return n;
 }
 
+/* fmax(1.0, x) for the finite times here, without the library call */
+static inline double at_least_one(double x)
+{
+    return x > 1.0 ? x : 1.0;
+}
+
 Status instance_do_step(Instance *inst, double t, double h)
 {
     /* Masters that accumulate t += h and masters that compute t = k h differ by rounding
      * that grows with the number of steps (TIME_ROUNDING): accept that, nothing larger. */
-    const double eps = TIME_ROUNDING * fmax(1.0, fabs(inst->time));
+    const double eps = TIME_ROUNDING * at_least_one(fabs(inst->time));
     if (!isfinite(t) || fabs(t - inst->time) > eps) {
         log_error(inst, "%s: currentCommunicationPoint %.17g is not the FMU's time %.17g",
                   inst->call, t, inst->time);
@@ -496,21 +624,22 @@ Status instance_do_step(Instance *inst, double t, double h)
     const double t_end = t + h;
     /* (the rounding of a step end near the stop time is relative to the stop time) */
     if (inst->stop_time_defined
-        && t_end > inst->stop_time + TIME_ROUNDING * fmax(1.0, fabs(inst->stop_time))) {
+        && t_end > inst->stop_time + TIME_ROUNDING * at_least_one(fabs(inst->stop_time))) {
         log_error(inst, "%s: step to %.17g goes past the stop time %.17g", inst->call, t_end,
                   inst->stop_time);
         return STATUS_ERROR;
     }
     inst->time = t;  /* within rounding of the FMU's own time: the master's clock rules */
     /* before anything changes: the step the derivatives describe is known only now */
-    if (input_derivatives_leave_range(inst, h)) {
+    const int given = input_derivatives_given(inst);
+    if (given && input_derivatives_leave_range(inst, h)) {
         inst->last_successful_time = t;
         inst->state = ST_STEP_FAILED;
         return STATUS_DISCARD;
     }
     if (t_end == t) {  /* h below half an ulp of t: no time passes, nothing changes */
         inst->last_successful_time = t;
-        memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);  /* used up */
+        input_derivatives_used_up(inst, given);
         const char *bad = instance_nonfinite_output(inst);  /* (a restored state's) */
         if (bad) {
             log_discard(inst, "%s: output %s is not a finite number at t = %.17g", inst->call,
@@ -525,7 +654,7 @@ Status instance_do_step(Instance *inst, double t, double h)
     inst->step_start = t_start;
     inst->step_end = t_end;
     Status status = model_do_step(inst, t_end, &reached);
-    memset(inst->input_derivative_set, 0, sizeof inst->input_derivative_set);  /* used up */
+    input_derivatives_used_up(inst, given);
     const char *bad = status == STATUS_ERROR ? NULL : instance_nonfinite_output(inst);
     if (bad) {
         log_discard(inst, "%s: output %s is not a finite number at t = %.17g", inst->call,

@@ -160,7 +160,7 @@ def mean_rate(t, counts, counts_per_rev, arm=None):
     # lab, such as gravity's share in the arm plane of a tilted spin axis, makes the input-axis
     # load oscillate once per arm revolution; its integral is taken here, not in E
     extra = [np.cos(arm), np.sin(arm)] if arm is not None else []
-    theta, cov = fit_counted_angle(tt, angle, HARMONICS, extra)
+    theta, cov, _ = fit_counted_angle(tt, angle, HARMONICS, extra)
     # alpha_dot = E / (1 + sum_k k (p_k sin - q_k cos)): its k-th harmonic is k E |p_k, q_k|
     # to first order, the rate's modulation over a revolution
     modulation = [k * abs(theta[1]) * math.hypot(theta[2 * k], theta[2 * k + 1])

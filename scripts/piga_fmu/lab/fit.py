@@ -209,8 +209,8 @@ def project_blocks(blocks, signals):
 def fit_counted_angle(t, angle, harmonics, extra=()):
     """A dwell's counted angle fitted as alpha0 + E t + sum_k (p_k cos k alpha + q_k sin k
     alpha), k = 1..harmonics, plus any extra columns: (theta = [alpha0, E, p_1, q_1, ...,
-    extra...], its covariance from the fit's own scatter). The rate table and the centrifuge
-    read their dwells with it."""
+    extra...], its covariance from the fit's own scatter, the design matrix). The rate table
+    and the centrifuge read their dwells with it."""
     cols = [np.ones_like(t), t]
     for k in range(1, harmonics + 1):
         cols += [np.cos(k * angle), np.sin(k * angle)]
@@ -218,4 +218,4 @@ def fit_counted_angle(t, angle, harmonics, extra=()):
     theta, *_ = np.linalg.lstsq(X, angle, rcond=None)
     resid = angle - X @ theta
     cov = np.linalg.inv(X.T @ X) * float(resid @ resid) / max(1, len(t) - X.shape[1])
-    return theta, cov
+    return theta, cov, X

@@ -132,7 +132,7 @@ def harmonics_from_counts(t, counts, counts_per_rev):
     # the counter counts from alpha = 0 (alpha_start): the counted angle is alpha itself,
     # whose phase the harmonics need
     tt, angle = t - t[0], counts * (2 * math.pi / counts_per_rev)
-    theta, cov = fit_counted_angle(tt, angle, HARMONICS_ANGLE)
+    theta, cov, X = fit_counted_angle(tt, angle, HARMONICS_ANGLE)
 
     def vector(th):
         f = np.zeros_like(ALPHA)

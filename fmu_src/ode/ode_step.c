@@ -31,10 +31,11 @@ static int ode_rhs(double t, const double *z, double *zdot, void *user)
     const int flag = model_ode.rhs(user, t, z, zdot);
     if (flag != 0)
         return flag;
+    /* finite * 0 is a zero, inf and NaN give NaN: one test for all (no branch per entry) */
+    double zeros = 0.0;
     for (int i = 0; i < NZ; i++)
-        if (!isfinite(zdot[i]))
-            return 1;  /* recoverable: CVODE retries with a smaller step, then gives up */
-    return 0;
+        zeros += zdot[i] * 0.0;
+    return zeros == 0.0 ? 0 : 1;  /* 1, recoverable: CVODE retries with a smaller step */
 }
 
 static int ode_weights(const double *z, double *ewt, void *user)

@@ -29,14 +29,16 @@
 #include "model.h"
 #include "servo.h"
 
+/* The bodies' helpers inlined into the right-hand side, which evaluates them all once per
+ * call: its values then stay in registers, not in a Bodies struct spilled around calls. */
+#if defined(__GNUC__) || defined(__clang__)
+#define BODIES_INLINE __attribute__((always_inline)) inline
+#else
+#define BODIES_INLINE inline
+#endif
+
 typedef double Vec3[3];
 typedef struct { double m[3][3]; } Mat3;  /* a struct: const-correct in C11 */
-
-static void mat_vec(const Mat3 *a, const Vec3 v, Vec3 out)
-{
-    for (int i = 0; i < 3; i++)
-        out[i] = a->m[i][0] * v[0] + a->m[i][1] * v[1] + a->m[i][2] * v[2];
-}
 
 static double dot(const Vec3 a, const Vec3 b)
 {
@@ -76,40 +78,58 @@ static void outer_to_inner(double cb, double sb, const Vec3 v1, Vec3 v2)
 typedef struct {
     double ca, sa, cb, sb;
     Vec3 w1, h1, w2, h2;
-    Mat3 J1, I2;
+    Vec3 J1_e_x1;  /* J1 e_x1, the outer body's momentum per unit alpha_dot (frame 1) */
+    Vec3 I2_e_y2;  /* I2 e_y2, the inner body's momentum per unit beta_dot (frame 2) */
     Vec3 I2_e_x1;  /* I2 e_x1: the inner body's momentum per unit alpha_dot */
     double M11, M12, M22;
 } Bodies;
 
-static void bodies_at_rest(const PigaParameters *p, double H, double alpha, double beta,
-                           const Vec3 omega0, Bodies *b)
+/* a v for the inertia tensor a of moments (xx, yy, zz) and products (xy, xz, yz) (as
+ * inertia_tensor): the tensor's rows written out, the same operations as the tensor's product
+ * (a product with a negated entry is the negated product), without forming it on every
+ * evaluation of the right-hand side. */
+static void inertia_times(double xx, double yy, double zz, double xy, double xz, double yz,
+                          const Vec3 v, Vec3 out)
+{
+    out[0] = xx * v[0] - xy * v[1] - xz * v[2];
+    out[1] = -xy * v[0] + yy * v[1] - yz * v[2];
+    out[2] = -xz * v[0] - yz * v[1] + zz * v[2];
+}
+
+static BODIES_INLINE void bodies_at_rest(const PigaParameters *p, double H, double alpha,
+                                         double beta, const Vec3 omega0, Bodies *b)
 {
     b->ca = cos(alpha); b->sa = sin(alpha);
     b->cb = cos(beta); b->sb = sin(beta);
-    inertia_tensor(p->J_X1, p->J_Y1, p->J_Z1, p->J_X1Y1, p->J_X1Z1, p->J_Y1Z1, &b->J1);
-    inertia_tensor(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, &b->I2);
     base_to_outer(b->ca, b->sa, omega0, b->w1);
     outer_to_inner(b->cb, b->sb, b->w1, b->w2);
-    mat_vec(&b->J1, b->w1, b->h1);
-    mat_vec(&b->I2, b->w2, b->h2);
+    inertia_times(p->J_X1, p->J_Y1, p->J_Z1, p->J_X1Y1, p->J_X1Z1, p->J_Y1Z1, b->w1, b->h1);
+    inertia_times(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, b->w2, b->h2);
     b->h2[2] += H;
     const Vec3 e_x1 = {b->cb, 0.0, b->sb};
-    mat_vec(&b->I2, e_x1, b->I2_e_x1);
-    b->M11 = b->J1.m[0][0] + dot(e_x1, b->I2_e_x1);
+    inertia_times(p->I_X2, p->I_Y2, p->I_Z2, p->J_X2Y2, p->J_X2Z2, p->J_Y2Z2, e_x1,
+                  b->I2_e_x1);
+    b->J1_e_x1[0] = p->J_X1;
+    b->J1_e_x1[1] = -p->J_X1Y1;
+    b->J1_e_x1[2] = -p->J_X1Z1;
+    b->I2_e_y2[0] = -p->J_X2Y2;
+    b->I2_e_y2[1] = p->I_Y2;
+    b->I2_e_y2[2] = -p->J_Y2Z2;
+    b->M11 = p->J_X1 + dot(e_x1, b->I2_e_x1);
     b->M12 = b->I2_e_x1[1];
-    b->M22 = b->I2.m[1][1];
+    b->M22 = p->I_Y2;
 }
 
 /* Adds the gimbal rates: alpha_dot e_x1 on both bodies, beta_dot e_y2 on the inner one. */
-static void bodies_add_rates(double alpha_dot, double beta_dot, Bodies *b)
+static BODIES_INLINE void bodies_add_rates(double alpha_dot, double beta_dot, Bodies *b)
 {
     b->w1[0] += alpha_dot;
     b->w2[0] += alpha_dot * b->cb;
     b->w2[1] += beta_dot;
     b->w2[2] += alpha_dot * b->sb;
     for (int i = 0; i < 3; i++) {
-        b->h1[i] += alpha_dot * b->J1.m[i][0];
-        b->h2[i] += alpha_dot * b->I2_e_x1[i] + beta_dot * b->I2.m[i][1];
+        b->h1[i] += alpha_dot * b->J1_e_x1[i];
+        b->h2[i] += alpha_dot * b->I2_e_x1[i] + beta_dot * b->I2_e_y2[i];
     }
 }
 
@@ -126,7 +146,8 @@ static double momentum_beta(const Bodies *b)
 
 /* Gimbal rates from the momenta: M (alpha_dot, beta_dot) = p - p(rates 0), with b the bodies
  * at rest. Returns 0, or -1 for a singular mass matrix. */
-static int rates_from_momenta(const Bodies *b, const double z[PIGA_NX], double rates[2])
+static BODIES_INLINE int rates_from_momenta(const Bodies *b, const double z[PIGA_NX],
+                                            double rates[2])
 {
     const double r1 = z[Z_P_ALPHA] - momentum_alpha(b);
     const double r2 = z[Z_P_BETA] - momentum_beta(b);

@@ -16,28 +16,23 @@ void piga_specific_force(const BaseMotion *u, double t, double a[3])
 
 void piga_base_rate_since(const BaseMotion *u, double s, double omega0[3], double domega0[3])
 {
-    double h00 = 0.0, h10 = 0.0, dh00 = 0.0, dh10 = 0.0;  /* cubic Hermite basis on the span */
-    if (u->blend_span > 0.0 && s < u->blend_span) {
-        const double h = u->blend_span, r = s / h;
-        h00 = (2.0 * r - 3.0) * r * r + 1.0;
-        h10 = ((r - 2.0) * r + 1.0) * s;
-        dh00 = 6.0 * (r - 1.0) * r / h;
-        dh10 = (3.0 * r - 4.0) * r + 1.0;
-    }
-    for (int i = 0; i < 3; i++) {
-        omega0[i] = u->omega_k[i]
-                  + (u->domega[i] + (0.5 * u->curvature[i] + u->jerk[i] * s / 6.0) * s) * s
-                  + u->blend[i] * h00 + u->blend_slope[i] * h10;
-        if (domega0)
+    if (domega0) {
+        double dh00 = 0.0, dh10 = 0.0;  /* the derivatives of the cubic Hermite basis */
+        if (u->blend_span > 0.0 && s < u->blend_span) {
+            const double h = u->blend_span, r = s / h;
+            dh00 = 6.0 * (r - 1.0) * r / h;
+            dh10 = (3.0 * r - 4.0) * r + 1.0;
+        }
+        for (int i = 0; i < 3; i++)
             domega0[i] = u->domega[i] + (u->curvature[i] + 0.5 * u->jerk[i] * s) * s
                        + u->blend[i] * dh00 + u->blend_slope[i] * dh10;
     }
+    base_rate_hold_rate(u, s, omega0);
 }
 
 void piga_specific_force_since(const BaseMotion *u, double s, double a[3])
 {
-    for (int i = 0; i < 3; i++)
-        a[i] = u->a[i] + u->a_rate[i] * s;
+    base_rate_hold_force(u, s, a);
 }
 
 void base_rate_hold_estimate_domega(const BaseMotion *u, int started, double t,

@@ -43,6 +43,36 @@ void piga_specific_force(const BaseMotion *u, double t, double a[3]);
 void piga_base_rate_since(const BaseMotion *u, double s, double omega0[3], double domega0[3]);
 void piga_specific_force_since(const BaseMotion *u, double s, double a[3]);
 
+/* piga_base_rate_since's rate alone and piga_specific_force_since, inline: for the
+ * right-hand side, which evaluates them at every stage (the same operations, so the same
+ * bits, without the calls and the test for domega0). */
+static inline void base_rate_hold_rate(const BaseMotion *u, double s, double omega0[3])
+{
+    double h00 = 0.0, h10 = 0.0;  /* cubic Hermite basis on the blend span */
+    if (u->blend_span > 0.0 && s < u->blend_span) {
+        const double h = u->blend_span, r = s / h;
+        h00 = (2.0 * r - 3.0) * r * r + 1.0;
+        h10 = ((r - 2.0) * r + 1.0) * s;
+    }
+    double w[3];  /* (a local: omega0 cannot alias u's members) */
+    for (int i = 0; i < 3; i++)
+        w[i] = u->omega_k[i]
+             + (u->domega[i] + (0.5 * u->curvature[i] + u->jerk[i] * s / 6.0) * s) * s
+             + u->blend[i] * h00 + u->blend_slope[i] * h10;
+    omega0[0] = w[0];
+    omega0[1] = w[1];
+    omega0[2] = w[2];
+}
+
+static inline void base_rate_hold_force(const BaseMotion *u, double s, double a[3])
+{
+    const double f[3] = {u->a[0] + u->a_rate[0] * s, u->a[1] + u->a_rate[1] * s,
+                         u->a[2] + u->a_rate[2] * s};
+    a[0] = f[0];
+    a[1] = f[1];
+    a[2] = f[2];
+}
+
 /* What a master gives at a communication point: specific force and its rate, base rate, its
  * slope and, where the master knows it, its curvature (NAN where not given). */
 typedef struct {

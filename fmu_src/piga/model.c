@@ -247,8 +247,8 @@ int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double s,
                      const double z[PIGA_NX], double zdot[PIGA_NX])
 {
     Vec3 omega0, a0, f1, f2, h2_in_1;
-    piga_base_rate_since(u, s, omega0, NULL);
-    piga_specific_force_since(u, s, a0);
+    base_rate_hold_rate(u, s, omega0);
+    base_rate_hold_force(u, s, a0);
     Bodies b;
     double rates[2];
     bodies_at_rest(p, piga_spin_momentum(p, u, s), z[X_ALPHA], z[X_BETA], omega0, &b);

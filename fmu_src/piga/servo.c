@@ -1,41 +1,5 @@
 #include "servo.h"
 
-/* The compensator acts on the pickoff signal b (beta plus pickoff noise). The derivative path
- * is the filtered difference (b - x_f)/tau with x_f' = (b - x_f)/tau, i.e. kd s/(tau s + 1)
- * acting on b, so the compensator needs no beta_dot measurement. */
-static double filtered_rate(const PigaParameters *p, const double x[PIGA_NX], double pickoff)
-{
-    return (pickoff - x[X_SERVO_FILT]) / p->servo_tau;
-}
-
-double servo_pickoff(const PigaParameters *p, double beta, double noise)
-{
-    const double signal = beta + noise;
-    return p->pickoff_bias != 0.0 ? signal + p->pickoff_bias : signal;
-}
-
-double servo_torque(const PigaParameters *p, const double x[PIGA_NX], double pickoff)
-{
-    if (!p->servo_on)
-        return 0.0;
-    const double command = p->servo_kp * pickoff + p->servo_ki * x[X_SERVO_INT]
-                         + p->servo_kd * filtered_rate(p, x, pickoff);
-    return p->torque_motor_scale_error != 0.0 ? (1.0 + p->torque_motor_scale_error) * command
-                                              : command;
-}
-
-void servo_state_derivatives(const PigaParameters *p, const double x[PIGA_NX], double pickoff,
-                             double xdot[PIGA_NX])
-{
-    if (!p->servo_on) {
-        xdot[X_SERVO_INT] = 0.0;
-        xdot[X_SERVO_FILT] = 0.0;
-        return;
-    }
-    xdot[X_SERVO_INT] = pickoff;
-    xdot[X_SERVO_FILT] = filtered_rate(p, x, pickoff);
-}
-
 /* Characteristic polynomial of the loop linearised about beta = 0 (docs/servo.md):
  * K_num G_num + K_den G_den with G = (H - M12 s)/(s ((J_a I_Y2 - M12^2) s^2 + J_a c s + H^2)),
  * M12 = -J_X2Y2 the inertial coupling of the two axes (its right-half-plane zero at H/M12

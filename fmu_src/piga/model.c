@@ -251,7 +251,9 @@ int piga_derivatives(const PigaParameters *p, const BaseMotion *u, double s,
     base_rate_hold_force(u, s, a0);
     Bodies b;
     double rates[2];
-    bodies_at_rest(p, piga_spin_momentum(p, u, s), z[X_ALPHA], z[X_BETA], omega0, &b);
+    /* (without hunting the rotor's momentum is H: no call at every evaluation) */
+    const double H = p->H_hunting == 0.0 ? p->H : piga_spin_momentum(p, u, s);
+    bodies_at_rest(p, H, z[X_ALPHA], z[X_BETA], omega0, &b);
     if (rates_from_momenta(&b, z, rates) != 0)
         return -1;
     bodies_add_rates(rates[0], rates[1], &b);

@@ -318,3 +318,36 @@ def run(args):
         write_atomically(args.json, json.dumps(doc, indent=1) + "\n")
         print(f"written {args.json}")
     return 0
+
+
+def gimbal_rate_responses(p):
+    """The closed servo loop's responses of the gimbal's rate, as rational transfer functions
+    (numerator, denominator; highest power first) of the linearised gimbals and compensator
+    of servo_design (beta = 0), what a lab has from the instrument's data sheet:
+    - "inner": u / u_qs, the inertial rate u = alpha_dot + omega_x0 over its quasi-static
+      value -T_y / H for a torque T_y on the inner (output) axis. 1 at s = 0; to first order
+      1 + (M12 / H) s, a lead of M12 / H (the inertial coupling M12 du/dt the quasi-static
+      balance leaves out), then the servo's J_a c s^3 / (H ki) (it accelerates the outer
+      gimbal through beta);
+    - "outer": alpha_dot / (T_x / H) for a torque T_x on the outer axis, which the servo
+      carries but leaks through beta as (c / ki) s^2 at low frequency.
+    Common factors s are cancelled."""
+    from .servo_design import loop_polynomials
+    q = with_servo(p)
+    _, _, Kn, Kd = loop_polynomials(q)        # K (1 + eps_tm) = Kn / Kd
+    H, M12 = q["H"], -q["J_X2Y2"]
+    J_a, I, c = q["J_X1"] + q["I_X2"], q["I_Y2"], q["c_Y2"]
+    s1 = np.array([1.0, 0.0])
+    outer_diag = np.polyadd(np.polymul([M12, H, 0.0], Kd), Kn)     # (M12 s^2 + H s + K) Kd
+    inner_diag = np.array([I, c, 0.0])                               # I s^2 + c s
+    # det Kd of [[J_a s^2, M12 s^2 + H s + K], [M12 s^2 - H s, I s^2 + c s]]
+    den = np.polysub(np.polymul(np.polymul([J_a, 0.0, 0.0], inner_diag), Kd),
+                     np.polymul(outer_diag, [M12, -H, 0.0]))
+    inner = (H * np.polymul(s1, outer_diag), den)
+    outer = (H * np.polymul(s1, np.polymul(inner_diag, Kd)), den)
+
+    def reduced(num, d):
+        while abs(num[-1]) == 0.0 and abs(d[-1]) < 1e-12 * np.max(np.abs(d)):
+            num, d = num[:-1], d[:-1]
+        return num / d[0], d / d[0]
+    return {"inner": reduced(*inner), "outer": reduced(*outer)}

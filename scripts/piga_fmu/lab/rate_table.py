@@ -189,6 +189,84 @@ def run_dwell(instances, fx, sim, piga_values, mount, axis, rate, seed, counts_p
             times[keep], counts[keep])
 
 
+
+# --- the servo loop's dynamic response (docs/lab-rate-table.md, "The gimbal's response") -----
+class ServoResponse:
+    """The closed servo loop's known response of the gimbal's rate (the instrument's data
+    sheet: coefficients.gimbal_rate_responses, never a fit): the inertial rate u = alpha_dot +
+    omega_x0 follows its quasi-static value through R(s) (a lead of M12/H = 0.25 ms at low
+    frequency, 0.27 to 0.33 ms at the oscillations' 0.7 to 1.3 Hz), and the outer-axis torque
+    the servo carries, T_x / H = cos b ((m l / H) aY1 - wY1), leaks into alpha_dot through
+    Rx(s) ~ (c / ki) s^2. For the integrated fits both as discrete filters of the 5 ms samples
+    ((R - 1)/s and Rx/s, first-order hold); for a constant rate's harmonics R(j k E)."""
+
+    def __init__(self, params, step):
+        from scipy.signal import cont2discrete
+        from .. import coefficients
+        r = coefficients.gimbal_rate_responses(params)
+        self.inner, self.outer = r["inner"], r["outer"]
+        lead_num = np.polysub(self.inner[0], self.inner[1])    # R - 1, which vanishes at 0
+        lead_num = np.trim_zeros(lead_num, "f")
+        if abs(lead_num[-1]) > 1e-9 * np.max(np.abs(lead_num)):
+            raise ValueError("R(0) != 1")
+        integrated = {"inner": (lead_num[:-1], self.inner[1]),
+                      "outer": (np.trim_zeros(self.outer[0], "f")[:-1], self.outer[1])}
+        self.step = step
+        self.filters = {}
+        for key, (num, den) in integrated.items():
+            b, a, _ = cont2discrete((num, den), step, method="foh")
+            self.filters[key] = (np.ravel(b), np.ravel(a))
+        self.ml_over_H = params["m"] * params["l"] / params["H"]
+        self.cos_b = math.cos(em.held_beta(params))
+
+    def integrated(self, key, x):
+        """int_t0^t (F - 1 or Rx) x ds along the columns of x (the samples at the step), up
+        to a constant (the start angle takes it): started from the steady state of x[0]."""
+        from scipy.signal import lfilter, lfilter_zi
+        b, a = self.filters[key]
+        x = np.asarray(x, dtype=float)
+        shape = x.shape
+        x2 = x.reshape(len(x), -1)
+        zi = lfilter_zi(b, a)[:, None] * x2[0][None, :]
+        return lfilter(b, a, x2, axis=0, zi=zi)[0].reshape(shape)
+
+    def outer_torque(self, x):
+        """T_x / H [rad/s] of the lab's kinematics at the counted alpha."""
+        ca, sa = np.cos(x["alpha"]), np.sin(x["alpha"])
+        aY1 = x["a"][1] * ca + x["a"][2] * sa
+        wY1 = x["w"][1] * ca + x["w"][2] * sa
+        return self.cos_b * (self.ml_over_H * aY1 - wY1)
+
+    def at(self, key, s):
+        num, den = getattr(self, key)
+        return np.polyval(num, s) / np.polyval(den, s)
+
+    def harmonic_map(self, rate):
+        """The 5 x 5 map from the quasi-static harmonic vector (identify.HARMONICS) of a dwell
+        at the gimbal rate `rate` to the one the gimbal shows: harmonic k times R(j k rate),
+        a cos + b sin as Re((a - j b) e^{j k alpha})."""
+        M = np.eye(len(identify.HARMONICS))
+        for k in (1, 2):
+            R = self.at("inner", 1j * k * rate)
+            M[2 * k - 1:2 * k + 1, 2 * k - 1:2 * k + 1] = [[R.real, R.imag],
+                                                           [-R.imag, R.real]]
+        return M
+
+    def corrected_reading(self, h, x):
+        """The quasi-static harmonic vector of a constant-rate dwell's reading h (its mean
+        h[0] the gimbal rate), x the lab's case-frame inputs: the outer-axis leak of T_x / H's
+        first harmonic taken off, then the inner response undone. And the map applied."""
+        rate = h[0]
+        X = self.cos_b * complex(self.ml_over_H * x["a_y0"] - x["omega_y0"],
+                                 -(self.ml_over_H * x["a_z0"] - x["omega_z0"]))
+        leak = self.at("outer", 1j * rate) * X
+        h = np.array(h, dtype=float)
+        h[1] -= leak.real
+        h[2] -= -leak.imag
+        M = np.linalg.inv(self.harmonic_map(rate))
+        return M @ h, M
+
+
 # --- the fit ----------------------------------------------------------------------------------
 def regressor_inputs(x, level_sign=0.0):
     """identify's Samples.x layout for one dwell's constant inputs (no angular acceleration
@@ -284,6 +362,10 @@ def run_test(plan):
     cpr = int(piga_values.get("counts_per_rev", 65536))
     fx, sim = plan["fixture"], plan["simulation"]
     instances = Instances(cosim.Pair.get(sim["fmi"]))
+    # the servo loop's response, from the instrument's parameters (its data sheet)
+    response = (ServoResponse(em.params_with(**{k: v for k, v in piga_values.items()
+                                                if k in em.params_with()}), sim["step"])
+                if plan["fit"]["servo_response"] else None)
     seed, simulated, rows_out, comparisons = int(plan["seeds"]["noise"]), 0.0, [], []
     try:
         for name in plan["experiments"]:
@@ -291,7 +373,7 @@ def run_test(plan):
                 run_one = run_quadratic if name == QUADRATIC else (
                     lambda *a: run_oscillating(instances, name, *a[1:]))
                 fitted, dwell_rows, t_sim, seed, shifts = run_one(
-                    instances, fx, sim, piga_values, seed, cpr)
+                    instances, fx, sim, piga_values, seed, cpr, response)
                 simulated += t_sim
                 rows_out += dwell_rows
                 comparisons += compare(name, fitted, None, params, shifts)
@@ -305,6 +387,9 @@ def run_test(plan):
                 seed += 1
                 simulated += t_run
                 x = lab_inputs(fx, mount, axis, rate)
+                if response is not None:     # the gimbal's response at the harmonics of E
+                    h, M = response.corrected_reading(h, x)
+                    L = M @ L
                 readings.append(h)
                 sigmas.append(np.maximum(sd, 1e-12))
                 level = math.copysign(1.0, mount[0]) if axis == "east" else 0.0
@@ -437,10 +522,13 @@ def run_oscillating_dwell(instances, fx, sim, piga_values, base, seed):
     return times[keep], counts[keep], end
 
 
-def fit_integrated(dwells, regressors, counts_per_rev, changes=None):
+def fit_integrated(dwells, regressors, counts_per_rev, changes=None, response=None):
     """Least squares of the counted angles of all dwells on the integrated regressors (an
     alpha-dependent one with a coefficient per harmonic of the counted alpha) and one start
-    angle per dwell. {name: (vector of 5, its 1 sigma)}, the residual rms [rad], and for
+    angle per dwell. With `response` (a ServoResponse) each regressor is the gimbal's known
+    response to it, the quasi-static one through R(s), and the counted angle has the known
+    parts taken off: (R - 1) omega_x0 (alpha is counted against the case, whose rate has
+    no lag) and the outer-axis torque's leak. {name: (vector of 5, its 1 sigma)}, the residual rms [rad], and for
     each of `changes` ({source: [each dwell's angle change]}) the estimates' shift through
     the same estimator ({source: {name: vector}})."""
     from scipy.integrate import cumulative_simpson
@@ -455,9 +543,16 @@ def fit_integrated(dwells, regressors, counts_per_rev, changes=None):
             r = f(x)
             for k in (range(nh) if alpha_dependent else (0,)):
                 cols.append(cumulative_simpson(r * basis[:, k], x=t, initial=0.0))
+        cols = np.column_stack(cols)
+        if response is not None:
+            raw = np.column_stack([f(x) * basis[:, k] for name, alpha_dependent, f in regressors
+                                   for k in (range(nh) if alpha_dependent else (0,))])
+            cols = cols + response.integrated("inner", raw)
+            angle = angle - (response.integrated("inner", x["w"][0])
+                             + response.integrated("outer", response.outer_torque(x)))
         starts = np.zeros((len(t), len(dwells)))
         starts[:, j] = 1.0
-        blocks.append(np.column_stack(cols + [starts]))
+        blocks.append(np.column_stack([cols, starts]))
         ys.append(angle)
     A, y = np.vstack(blocks), np.concatenate(ys)
     sources = list(changes or {})
@@ -481,7 +576,7 @@ def fit_integrated(dwells, regressors, counts_per_rev, changes=None):
     return out, math.sqrt(s2), shifts
 
 
-def run_oscillating(instances, name, fx, sim, piga_values, seed, cpr):
+def run_oscillating(instances, name, fx, sim, piga_values, seed, cpr, response=None):
     """An oscillating-table experiment: the fitted coefficients, the residual rms [rad],
     the dwells' rows for the report, the simulated time."""
     dwells, rows, simulated, changes, axes = [], [], 0.0, [], []
@@ -500,7 +595,7 @@ def run_oscillating(instances, name, fx, sim, piga_values, seed, cpr):
         rows.append(dict(experiment=name, mount=mount, axis=axis, amplitude=amplitude,
                          frequency=frequency))
     fitted, rms, shifts = fit_integrated(dwells, OSCILLATING[name], cpr,
-                                         grouped_changes(changes, axes, fx))
+                                         grouped_changes(changes, axes, fx), response)
     for row in rows:
         row["residual_rms"] = rms
     return fitted, rows, simulated, seed, shifts
@@ -594,7 +689,7 @@ def quadratic_lab_inputs(base, t):
     return dict(a=G * np.repeat(u[:, None], len(t), axis=1), w=w, dw=dw, tilt=tilt)
 
 
-def run_quadratic(instances, fx, sim, piga_values, seed, cpr):
+def run_quadratic(instances, fx, sim, piga_values, seed, cpr, response=None):
     dwells, rows, simulated, changes = [], [], 0.0, []
     turns = fx["quadratic"]["turns"]
     params = em.params_with(**{k: v for k, v in piga_values.items()
@@ -614,7 +709,7 @@ def run_quadratic(instances, fx, sim, piga_values, seed, cpr):
                          rate=rate, alpha_start=float(a0)))
     fitted, rms, shifts = fit_integrated(dwells, OSCILLATING[QUADRATIC], cpr,
                                          grouped_changes(changes, ["vertical"] * len(changes),
-                                                         fx))
+                                                         fx), response)
     for row in rows:
         row["residual_rms"] = rms
     return fitted, rows, simulated, seed, shifts

@@ -11,12 +11,34 @@ from piga_fmu.lab import plan as plans, rate_table
 
 
 @pytest.fixture(scope="module")
-def comparisons():
-    # the quadratic rates (64 dwells, 20 s) are left to test_quadratic_rates_one_position
-    plan = plans.load("rate-table")
-    plan["experiments"] = [e for e in plan["experiments"] if e != rate_table.QUADRATIC]
-    result = rate_table.run_test(plan)
-    return {c["name"]: c for c in result["comparisons"]}
+def both_fits():
+    """The shipped plan without the quadratic rates (64 dwells, 20 s; left to
+    test_quadratic_rates_with_the_shipped_encoder), fitted with the servo loop's known
+    response (the shipped fit) and, on the same counts, without it."""
+    import json
+    cache, read = {}, rate_table.read_counts
+
+    def once(*args):
+        key = json.dumps(args[1:], sort_keys=True, default=str)
+        if key not in cache:
+            cache[key] = read(*args)
+        return cache[key]
+    out = {}
+    try:
+        rate_table.read_counts = once
+        for flag in (True, False):
+            plan = plans.load("rate-table")
+            plan["experiments"] = [e for e in plan["experiments"] if e != rate_table.QUADRATIC]
+            plan["fit"]["servo_response"] = flag
+            out[flag] = {c["name"]: c for c in rate_table.run_test(plan)["comparisons"]}
+    finally:
+        rate_table.read_counts = read
+    return out
+
+
+@pytest.fixture(scope="module")
+def comparisons(both_fits):
+    return both_fits[True]
 
 
 @pytest.mark.parametrize("name", ["K_x", "Delta_x", "Delta_xy", "Delta_xz"])
@@ -39,12 +61,89 @@ def test_bias_and_curvature_agree_within_the_countings_sigma(comparisons, name):
 
 
 @pytest.mark.parametrize("name", ["delta_y", "delta_z", "dDelta_y", "dDelta_z"])
-def test_cross_axis_oscillation_within_identifys_tolerance(comparisons, name):
-    """The oscillating East table with the output, then the pendulous axis on it (a_x = g):
-    identify's 2 % for the a_x w and dw cross terms (measured 0.2 to 0.9 %)."""
+def test_cross_axis_oscillation_within_the_band_and_3_sigma(comparisons, name):
+    """The oscillating East table with the output, then the pendulous axis on it (a_x = g),
+    fitted with the servo loop's known rate response: the a_x w and dw cross terms within
+    the 0.7 % band and 3 sigma (measured 0.09 to 0.19 %, up to 1.4 sigma)."""
     c = comparisons[name]
     assert c["experiment"] == "cross-axis rate oscillation"
-    assert c["relative_error"] <= identify.TOLERANCE[name][0], c
+    assert c["relative_error"] <= 7e-3, c
+    assert c["relative_error"] <= 3 * c["relative_sigma"], c
+
+
+@pytest.mark.parametrize("name", ["Delta_xy", "Delta_xz"])
+def test_input_axis_rate_cross_terms_within_3_sigma(comparisons, name):
+    """With the gimbal's response at the harmonics of its rate known (a rotation by the
+    lead times E, and the outer-axis leak) Delta_xy, Delta_xz are within 3 sigma (measured
+    1.1 and 1.8; 5.4 and 6.4 without)."""
+    c = comparisons[name]
+    assert c["relative_error"] <= 3 * c["relative_sigma"], c
+
+
+def test_without_the_servo_response_delta_y_is_off(both_fits):
+    """The negative control, the same counts: the quasi-static fit puts the response's
+    -tau W^2 dDelta_y into delta_y's cos a part, beyond 3 sigma (measured 4.2 sigma,
+    0.82 %), and Delta_xz beyond 3 sigma (6.4)."""
+    for name in ("delta_y", "Delta_xz"):
+        c = both_fits[False][name]
+        assert c["relative_error"] > 3 * c["relative_sigma"], c
+        assert both_fits[True][name]["relative_error"] < 0.5 * c["relative_error"]
+
+
+def _sine_response(frequency, amplitude=0.1, duration=5.0, step=0.005):
+    """PIGA alone (the paper's instrument, no noise) with a_x0 = g (1 + amplitude sin w t),
+    its exact slope given as the input's derivative (so no hold lag): the complex ratio of
+    alpha_dot's component at w to the quasi-static (m l / H) a_x0's."""
+    import math
+    import numpy as np
+    from piga_fmu import error_model as em, presets
+    from piga_fmu.lab import cosim
+    fmu = cosim.Pair.get("2.0")[1]
+    s = fmu.instantiate("piga")
+    try:
+        s.setupExperiment(tolerance=1e-10, startTime=0.0)
+        fmu.set_values(s, dict(presets.fmu_values("paper")))
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        w, g = 2 * math.pi * frequency, rate_table.G
+        n = int(round(duration / step))
+        t, rate = np.arange(n + 1) * step, np.empty(n + 1)
+        a, ad = fmu.vr["a_x0"], fmu.vr["alpha_dot"]
+        for k in range(n + 1):
+            s.setReal([a], [g * (1 + amplitude * math.sin(w * t[k]))])
+            rate[k] = s.getReal([ad])[0]
+            if k < n:
+                s.setRealInputDerivatives([a], [1], [g * amplitude * w * math.cos(w * t[k])])
+                s.doStep(t[k], step)
+        s.terminate()
+    finally:
+        s.freeInstance()
+    keep = t > 1.0
+    X = np.column_stack([np.ones(keep.sum()), t[keep], np.sin(w * t[keep]), np.cos(w * t[keep])])
+    c = np.linalg.lstsq(X, rate[keep], rcond=None)[0]
+    p = em.params_with()
+    return complex(c[2], c[3]) / (p["m"] * p["l"] / p["H"] * g * amplitude)
+
+
+@pytest.mark.parametrize("frequency", [0.7, 1.3])
+def test_the_servo_response_is_the_fmus(frequency):
+    """The response the fit takes from the instrument's servo loop (ServoResponse, from
+    coefficients.gimbal_rate_responses), against a direct measurement: alpha_dot's phase
+    lead on a sinusoidal input-axis specific force (a sinusoidal output-axis torque), as
+    a time, within 10 % (measured 1e-4: 0.275 ms at 0.7 Hz, 0.331 ms at 1.3 Hz, where the
+    servo's s^3 term adds to the low-frequency lead M12/H = 0.25 ms)."""
+    import math
+    import numpy as np
+    from piga_fmu import error_model as em
+    response = rate_table.ServoResponse(em.params_with(), 0.005)
+    w = 2 * math.pi * frequency
+    measured = np.angle(_sine_response(frequency)) / w
+    predicted = np.angle(response.at("inner", 1j * w)) / w
+    assert measured == pytest.approx(predicted, rel=0.1), (measured, predicted)
+    assert measured > 2e-4, measured
+    p = em.params_with()
+    low = np.angle(response.at("inner", 1e-2j)) / 1e-2
+    assert low == pytest.approx(-p["J_X2Y2"] / p["H"], rel=1e-3), low
 
 
 def test_input_axis_angular_acceleration_is_limited_by_the_counting(comparisons):

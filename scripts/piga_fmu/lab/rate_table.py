@@ -197,38 +197,59 @@ class ServoResponse:
     omega_x0 follows its quasi-static value through R(s) (a lead of M12/H = 0.25 ms at low
     frequency, 0.27 to 0.33 ms at the oscillations' 0.7 to 1.3 Hz), and the outer-axis torque
     the servo carries, T_x / H = cos b ((m l / H) aY1 - wY1), leaks into alpha_dot through
-    Rx(s) ~ (c / ki) s^2. For the integrated fits both as discrete filters of the 5 ms samples
-    ((R - 1)/s and Rx/s, first-order hold); for a constant rate's harmonics R(j k E)."""
+    Rx(s) ~ (c / ki) s^2. For the integrated fits both as convolutions of the 5 ms samples
+    ((R - 1)/s and Rx/s, the samples linearly interpolated); for a constant rate's harmonics
+    R(j k E)."""
 
     def __init__(self, params, step):
-        from scipy.signal import cont2discrete
         from .. import coefficients
         r = coefficients.gimbal_rate_responses(params)
         self.inner, self.outer = r["inner"], r["outer"]
-        lead_num = np.polysub(self.inner[0], self.inner[1])    # R - 1, which vanishes at 0
-        lead_num = np.trim_zeros(lead_num, "f")
+        lead_num = np.trim_zeros(np.polysub(self.inner[0], self.inner[1]), "f")   # R - 1
         if abs(lead_num[-1]) > 1e-9 * np.max(np.abs(lead_num)):
-            raise ValueError("R(0) != 1")
-        integrated = {"inner": (lead_num[:-1], self.inner[1]),
-                      "outer": (np.trim_zeros(self.outer[0], "f")[:-1], self.outer[1])}
+            raise ValueError("the inner response is not 1 at s = 0")
         self.step = step
-        self.filters = {}
-        for key, (num, den) in integrated.items():
-            b, a, _ = cont2discrete((num, den), step, method="foh")
-            self.filters[key] = (np.ravel(b), np.ravel(a))
+        # the integrated responses (R - 1)/s and Rx/s, strictly proper
+        self.kernels = {"inner": self.kernel(lead_num[:-1], self.inner[1], step),
+                        "outer": self.kernel(np.trim_zeros(self.outer[0], "f")[:-1],
+                                             self.outer[1], step)}
         self.ml_over_H = params["m"] * params["l"] / params["H"]
         self.cos_b = math.cos(em.held_beta(params))
 
+    @staticmethod
+    def kernel(num, den, step):
+        """The samples' response of num/den (strictly proper, distinct stable poles) to the
+        input linearly interpolated between them: the response to a hat of half-width
+        `step` at m steps after it, summed over the poles p with residues r (0 at m < 0):
+        r (e^{p h} - 1 - p h) / (p^2 h) at m = 0, r e^{p m h} (e^{p h} + e^{-p h} - 2) /
+        (p^2 h) after (scipy.signal is not needed, and its import costs seconds)."""
+        poles = np.roots(den)
+        if np.any(poles.real >= 0):
+            raise ValueError("the closed servo loop is not stable")
+        residues = np.polyval(num, poles) / np.polyval(np.polyder(den), poles)
+        slowest = np.min(-poles.real)
+        m = np.arange(int(math.ceil(40.0 / (slowest * step))) + 2)
+        ph = poles * step
+        h = np.where(m[:, None] == 0, (np.exp(ph) - 1 - ph) / (ph * poles),
+                     np.exp(np.outer(m, ph)) * (np.exp(ph) + np.exp(-ph) - 2) / (ph * poles))
+        return np.real(h @ residues)
+
     def integrated(self, key, x):
-        """int_t0^t (F - 1 or Rx) x ds along the columns of x (the samples at the step), up
-        to a constant (the start angle takes it): started from the steady state of x[0]."""
-        from scipy.signal import lfilter, lfilter_zi
-        b, a = self.filters[key]
+        """int_t0^t (R - 1 or Rx) x ds along the columns of x (the samples at the step), up
+        to a constant (the start angle takes it): x taken as x[0] before t0 (no start
+        transient)."""
+        h = self.kernels[key]
         x = np.asarray(x, dtype=float)
-        shape = x.shape
         x2 = x.reshape(len(x), -1)
-        zi = lfilter_zi(b, a)[:, None] * x2[0][None, :]
-        return lfilter(b, a, x2, axis=0, zi=zi)[0].reshape(shape)
+        n = 1 << (len(x2) + len(h)).bit_length()      # a fast FFT length
+        y = np.fft.irfft(np.fft.rfft(x2, n, axis=0) * np.fft.rfft(h, n)[:, None], n,
+                         axis=0)[:len(x2)]
+        # the input's steady value before the dwell: sum of the kernel's later taps
+        tail = np.cumsum(h[::-1])[::-1]
+        later = np.zeros(len(x2))
+        k = min(len(x2), len(h) - 1)
+        later[:k] = tail[1:k + 1]
+        return (y + later[:, None] * x2[0][None, :]).reshape(x.shape)
 
     def outer_torque(self, x):
         """T_x / H [rad/s] of the lab's kinematics at the counted alpha."""

@@ -304,3 +304,39 @@ def test_the_error_budget_is_what_a_rerun_with_the_tilt_changed_gives(comparison
                 change, predicted)
     budget = rate_table.error_budget(list(comparisons.values()))
     assert budget[source]["Delta_xy"] == comparisons["Delta_xy"]["budget"][source]["relative"]
+
+
+def test_the_outer_axis_leak_is_the_fmus():
+    """The other half of the response: a constant specific force across the input axis,
+    a_y0 = 2 m/s2 at a_x0 = g, puts the torque m l aY1 on the outer axis, turning with the
+    gimbal at E. The quasi-static balance has no first harmonic from it (at beta = 0); the
+    servo carries it and leaks Rx(j E) (m l / H) a_y0 through c beta_dot. PIGA alone, no
+    noise: alpha_dot's first harmonic (over the FMU's alpha) is the ServoResponse's within
+    1 % (measured 1e-3; -5.6e-5 cos a)."""
+    import numpy as np
+    from piga_fmu import error_model as em, presets
+    from piga_fmu.lab import cosim
+    fmu = cosim.Pair.get("2.0")[1]
+    s = fmu.instantiate("piga")
+    step, n = 0.005, 1000
+    try:
+        s.setupExperiment(tolerance=1e-10, startTime=0.0)
+        fmu.set_values(s, dict(presets.fmu_values("paper"), a_x0=rate_table.G, a_y0=2.0))
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        t, rate, alpha = np.arange(n + 1) * step, np.empty(n + 1), np.empty(n + 1)
+        for k in range(n + 1):
+            rate[k], alpha[k] = s.getReal([fmu.vr["alpha_dot"], fmu.vr["alpha"]])
+            if k < n:
+                s.doStep(t[k], step)
+        s.terminate()
+    finally:
+        s.freeInstance()
+    keep = t > 1.0
+    a = alpha[keep]
+    X = np.column_stack([np.ones_like(a), np.cos(a), np.sin(a)])
+    c = np.linalg.lstsq(X, rate[keep], rcond=None)[0]
+    response = rate_table.ServoResponse(em.params_with(), step)
+    leak = response.at("outer", 1j * c[0]) * response.cos_b * response.ml_over_H * 2.0
+    assert abs(complex(c[1], -c[2]) - leak) <= 0.01 * abs(leak), (c, leak)
+    assert abs(leak) > 3e-5, leak

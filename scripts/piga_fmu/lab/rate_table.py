@@ -12,6 +12,11 @@ harmonics 1, cos a, sin a, cos 2a, sin 2a over a uniform alpha grid are the dwel
 Every coefficient of eq. (6) is such a trigonometric polynomial (identify.HARMONICS). The
 readings of all dwells are regressed on the inputs, harmonic by harmonic.
 
+The gimbal's response. The corrected coefficients are the quasi-static balance's; the
+gimbal's rate follows it through the closed servo loop (ServoResponse, from the instrument's
+parameters: a lead of M12/H = 0.25 ms and more with the servo, and the outer-axis torque's
+leak through c beta_dot). Every fit takes that response as known (plan fit.servo_response).
+
 What a rate table can do. Gravity is 1 g at every position, and the table turns at a constant
 rate about one axis. So a = g u and w = W u along the same case direction u when the axis is
 vertical. This is what each of identify's experiments becomes:

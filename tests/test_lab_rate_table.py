@@ -64,7 +64,7 @@ def test_bias_and_curvature_agree_within_the_countings_sigma(comparisons, name):
 def test_cross_axis_oscillation_within_the_band_and_3_sigma(comparisons, name):
     """The oscillating East table with the output, then the pendulous axis on it (a_x = g),
     fitted with the servo loop's known rate response: the a_x w and dw cross terms within
-    the 0.7 % band and 3 sigma (measured 0.09 to 0.19 %, up to 1.4 sigma)."""
+    the 0.7 % band and 3 sigma (measured 0.07 to 0.22 %, up to 1.4 sigma)."""
     c = comparisons[name]
     assert c["experiment"] == "cross-axis rate oscillation"
     assert c["relative_error"] <= 7e-3, c
@@ -75,15 +75,15 @@ def test_cross_axis_oscillation_within_the_band_and_3_sigma(comparisons, name):
 def test_input_axis_rate_cross_terms_within_3_sigma(comparisons, name):
     """With the gimbal's response at the harmonics of its rate known (a rotation by the
     lead times E, and the outer-axis leak) Delta_xy, Delta_xz are within 3 sigma (measured
-    1.1 and 1.8; 5.4 and 6.4 without)."""
+    0.6 and 2.1; 4.6 and 6.4 without)."""
     c = comparisons[name]
     assert c["relative_error"] <= 3 * c["relative_sigma"], c
 
 
 def test_without_the_servo_response_delta_y_is_off(both_fits):
     """The negative control, the same counts: the quasi-static fit puts the response's
-    -tau W^2 dDelta_y into delta_y's cos a part, beyond 3 sigma (measured 4.2 sigma,
-    0.82 %), and Delta_xz beyond 3 sigma (6.4)."""
+    -tau W^2 dDelta_y into delta_y's cos a part, beyond 3 sigma (measured 3.7 sigma,
+    0.73 %), and Delta_xz beyond 3 sigma (6.4)."""
     for name in ("delta_y", "Delta_xz"):
         c = both_fits[False][name]
         assert c["relative_error"] > 3 * c["relative_sigma"], c

@@ -318,3 +318,32 @@ def run(args):
         write_atomically(args.json, json.dumps(doc, indent=1) + "\n")
         print(f"written {args.json}")
     return 0
+
+
+def rate_response(p):
+    """T(s) = alpha_dot / (its quasi-static value) for an input-axis torque (m l a_i, any
+    model-equation term's torque about the output axis) varying in time: the closed servo loop
+    of servo_design, linearised at beta = 0. (numerator, denominator), highest power first,
+    T(0) = 1. A load that swings the gimbal at a rate W is carried by the gimbal with T(j W):
+    the servo must supply the outer gimbal's J_a alpha_ddot, and its lag behind that torque is
+    what T - 1 holds (mostly J_a / k_i')."""
+    from .servo_design import loop_polynomials
+    q = with_servo(p)
+    _, _, K_num, K_den = loop_polynomials(q)
+    J_a, M12 = q["J_X1"] + q["I_X2"], -q["J_X2Y2"]
+    H, I, c, d = q["H"], q["I_Y2"], q["c_Y2"], q.get("friction_viscous", 0.0)
+    P = np.polynomial.polynomial   # lowest power first here
+    k_num, k_den = K_num[::-1], K_den[::-1]
+    # outer: (J_a s^2 + d s) alpha + (M12 s^2 + H s + K) beta = 0
+    # inner: (M12 s^2 - H s) alpha + (I s^2 + c s) beta = T_in
+    # alpha_dot / T_in = -s (M12 s^2 + H s + K) / det, times K's denominator throughout
+    gyro_out, gyro_in = np.array([0.0, H, M12]), np.array([0.0, -H, M12])
+    num = -P.polymul([0.0, 1.0], P.polyadd(P.polymul(k_den, gyro_out), k_num))
+    den = P.polysub(P.polymul(k_den, P.polymul([0.0, d, J_a], [0.0, c, I])),
+                    P.polymul(P.polyadd(P.polymul(k_den, gyro_out), k_num), gyro_in))
+    # both vanish at s = 0 (the integrator of the compensator and alpha's own): cancel s
+    while abs(num[0]) < 1e-300 * max(abs(num)) or num[0] == 0.0:
+        num, den = num[1:], den[1:]
+    num, den = P.polytrim(num), P.polytrim(den)
+    scale = den[0] / num[0]
+    return (num * scale)[::-1], den[::-1]

@@ -588,31 +588,80 @@ def sync_lag_truth(params):
 
 
 SWING = ["swing lag", "swing lag2", "swing lag3"]
+PRE_ROLL = 0.5   # [s] of the arm's constant rate before a dwell: the loop's slowest pole, 88
+                 # rad/s at damping 0.6 (realistic), has decayed by e^-26 by the window
+
+
+def loop_filter(params, h):
+    """The servo loop's dynamics as the lab knows them from its instrument's data sheet:
+    coefficients.rate_response T(s), the gimbal rate's response to an output-axis torque.
+    Every model-equation term is such a torque, and the gimbal carries its time-varying part
+    with T(j w): its angle is the quasi-static integral plus F(s) = (T(s) - 1)/s of the input.
+    F in modal form, discretised exactly for inputs held over the step h (as the co-simulation
+    holds them): (e^(p h), r (e^(p h) - 1)/p, -r/p) per pole p with residue r."""
+    num, den = coeffs.rate_response(params)
+    extra = np.polysub(num, den)[:-1]        # T - 1 vanishes at s = 0: F's numerator
+    poles = np.roots(den)
+    residues = np.polyval(extra, poles) / np.polyval(np.polyder(den), poles)
+    step = np.exp(poles * h)
+    return step, residues * (step - 1.0) / poles, -residues / poles
+
+
+def loop_lag(response, R):
+    """F of the held regressors R (samples x terms) at the sample times, from its steady
+    state at the first value, less its start: the columns' dynamic part."""
+    step, gain, steady = response
+    # z_k = step z_(k-1) + gain R_(k-1), z_0 the steady state: a prefix scan of the inputs
+    # (z_k = sum_j step^(k-j) y_j), in log2(samples) vector passes
+    y = np.empty((len(R),) + (len(step), R.shape[1]), dtype=complex)
+    y[0] = steady[:, None] * R[0][None, :]
+    y[1:] = gain[None, :, None] * R[:-1, None, :]
+    d, power = 1, step.copy()
+    while d < len(R):
+        y[d:] = y[d:] + power[None, :, None] * y[:-d]
+        d, power = 2 * d, power * power
+    out = y.sum(axis=1).real
+    return out - out[0]
 
 
 def swing_columns(a, da, W, g_i):
-    """The swing's nuisance in the angle (a tilted mount): the servo's closed-loop response of
-    alpha_dot to K1 a_i(t) at the arm rate, to third order (the first three derivatives of
-    a_i): their integrals, a_i, da_i and dda_i less their start values (dda_i = -W^2 (a_i -
-    g_i), g_i the vertical's share on the input axis)."""
+    """The swing's remainder in the angle (a tilted mount), after the loop's known response:
+    what the linearised loop does not carry, to third order in the derivatives of a_i: their
+    integrals, a_i, da_i and dda_i less their start values (dda_i = -W^2 (a_i - g_i), g_i the
+    vertical's share on the input axis)."""
     dda = -W ** 2 * (a[:, 0] - g_i)
     return [a[:, 0] - a[0, 0], da[:, 0] - da[0, 0], dda - dda[0]]
 
 
-def sync_blocks(plan, runs, cpr, terms):
+def _regressors(terms, a, da):
+    ai, ao, ap = a.T
+    turn = ao * da[:, 2] - ap * da[:, 1]
+    return np.column_stack([np.asarray(f(ai, ao, ap, turn)) * np.ones_like(ai)
+                            for _, _, f, _, _ in terms])
+
+
+def sync_blocks(plan, runs, cpr, terms, response=None):
     """One (y, X, L) per dwell for fit.fit_blocks: y the counted angle plus the known Earth
     rate's input-axis share (Kw_i = -1) times t, X the terms' integrals of the held inputs, L
-    the dwell's own start angle and periodic parts."""
+    the dwell's own start angle and periodic parts. With `response` (loop_filter) the
+    model-equation terms' columns carry the servo loop's known dynamics (not Kq, itself the
+    loop's lag), from PRE_ROLL s of the arm's constant rate before the window."""
+    from dataclasses import replace
     blocks = []
     swings = any(m.startswith("tilted") for m in plan["fixture"]["mounts"])
     for run in runs:
         a, da, earth_i = sync_inputs(plan, run)
-        ai, ao, ap = a.T
-        turn = ao * da[:, 2] - ap * da[:, 1]
-        h = np.diff(run.t)
-        X = np.column_stack([
-            np.concatenate([[0.0], np.cumsum(np.asarray(f(ai, ao, ap, turn))[:-1] * h)])
-            for _, _, f, _, _ in terms])
+        R = _regressors(terms, a, da)
+        X = np.vstack([np.zeros(len(terms)), np.cumsum(R[:-1] * np.diff(run.t)[:, None], axis=0)])
+        if response is not None:
+            h = float(run.t[1] - run.t[0])
+            pre = h * np.arange(int(math.ceil(PRE_ROLL / h)), 0, -1)
+            ext = replace(run, t=np.concatenate([run.t[0] - pre, run.t]),
+                          arm=np.concatenate([run.arm[0] - run.arm_rate * pre, run.arm]))
+            ea, eda, _ = sync_inputs(plan, ext)
+            lag = loop_lag(response, _regressors(terms, ea, eda))[len(pre):]
+            lag[:, [t[0] for t in terms].index("Kq")] = 0.0
+            X = X + (lag - lag[0])
         if swings:
             g_i = float(sync_mount(run.mount)[2, 0])
             X = np.column_stack([X] + swing_columns(a, da, run.arm_rate, g_i))
@@ -626,8 +675,32 @@ def sync_blocks(plan, runs, cpr, terms):
     return blocks
 
 
+def sync_fit(plan, runs, params, cpr, loop_response=True):
+    """The synchronous dwells' joint fit: (terms, blocks, BlockFit, coefficients). With
+    loop_response the terms' columns carry the servo loop's known response (loop_filter);
+    without, they are the quasi-static integrals (the swing's rectification then goes into
+    K1, K3 and Kip: docs/lab-centrifuge.md)."""
+    from .fit import Coefficient, fit_blocks
+    mounts = plan["fixture"]["mounts"]
+    terms = sync_terms(mounts)
+    response = loop_filter(params, plan["simulation"]["step"]) if loop_response else None
+    blocks = sync_blocks(plan, runs, cpr, terms, response)
+    names = [t[0] for t in terms]
+    if any(m.startswith("tilted") for m in mounts):
+        names += SWING
+    # each dwell weighted by its own residual's rms (it grows with the load): a first fit
+    # gives it
+    result = fit_blocks(names, blocks)
+    result = fit_blocks(names, blocks, [np.sqrt(np.mean(r ** 2)) for r in result.residuals])
+    truth = coeffs.taylor_coefficients(params)
+    coefficients = [Coefficient(name, unit, float(b), float(sd), float(tr(truth, params)), note)
+                    for (name, unit, _, tr, note), b, sd in zip(terms, result.estimate,
+                                                                result.std)]
+    return terms, blocks, result, coefficients
+
+
 def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
-    from .fit import Coefficient, fit_blocks, project_blocks
+    from .fit import project_blocks
     fx = plan["fixture"]
     runs, seed = [], int(plan["seeds"]["noise"])
     instances = Instances(pair)
@@ -642,20 +715,8 @@ def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
     finally:
         instances.close()
     cpr = int(piga_values.get("counts_per_rev", 65536))
-    terms = sync_terms(fx["mounts"])
-    blocks = sync_blocks(plan, runs, cpr, terms)
-    names = [t[0] for t in terms]
-    swings = any(m.startswith("tilted") for m in fx["mounts"])
-    if swings:
-        names += SWING
-    # each dwell weighted by its own residual's rms (the swing's unmodelled remainder grows
-    # with the load): a first fit gives it
-    result = fit_blocks(names, blocks)
-    result = fit_blocks(names, blocks, [np.sqrt(np.mean(r ** 2)) for r in result.residuals])
-    truth = coeffs.taylor_coefficients(params)
-    coefficients = [Coefficient(name, unit, float(b), float(sd), float(tr(truth, params)), note)
-                    for (name, unit, _, tr, note), b, sd in zip(terms, result.estimate,
-                                                                result.std)]
+    terms, blocks, result, coefficients = sync_fit(plan, runs, params, cpr)
+    names, truth = result.names, coeffs.taylor_coefficients(params)
     count = 2 * math.pi / cpr
     rms = [float(np.sqrt(np.mean(r ** 2)) / count) for r in result.residuals]
     summary = dict(

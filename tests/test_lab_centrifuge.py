@@ -5,6 +5,7 @@ import copy
 import json
 import os
 
+import numpy as np
 import pytest
 
 from piga_fmu.lab import centrifuge, plan as plans
@@ -215,25 +216,59 @@ def test_the_synchronous_fit_explains_the_counts_to_their_quantisation(synchrono
     assert min(rms) > 12 ** -0.5
 
 
-def test_synchronous_k2_within_3_sigma_with_the_ieee_836_sigma(synchronous_result):
-    """K2 from the tilted mounts (the load's share on the input axis, swinging the gimbal)
-    within 3 sigma, its sigma <= 1e-7 K1 per g; the even terms that the swing does not reach
-    within 3 sigma too. The case sees no arm rate: none is fitted. The servo lag of the load
-    turning about the input axis (Kq, a nuisance) within 2 % of its leading-order truth."""
+def test_synchronous_every_term_within_3_sigma_with_the_ieee_836_sigma(synchronous_result):
+    """Every model-equation term within 3 sigma of its truth (coefficients.py), K2 from the
+    tilted mounts (the load's share on the input axis, swinging the gimbal) with sigma <= 1e-7
+    K1 per g: the columns carry the servo loop's known response to the swing. The case sees no
+    arm rate: none is fitted. The servo lag of the load turning about the input axis (Kq, a
+    nuisance) within 2 % of its leading-order truth."""
     r = synchronous_result
     k2, k1 = r.coefficient("K2"), r.coefficient("K1")
-    assert abs(k2.normalised_error) <= 3.0, (k2.estimate, k2.sigma, k2.truth)
     assert k2.sigma <= 1e-7 * k1.truth, (k2.sigma, 1e-7 * k1.truth)
-    for name in ("K0", "Koo", "Kpp", "Kpo", "K1*delta_o"):
-        c = r.coefficient(name)
-        assert abs(c.normalised_error) <= 3.0, (name, c.estimate, c.sigma, c.truth)
+    for c in r.coefficients:
+        if c.name != "Kq":
+            assert abs(c.normalised_error) <= 3.0, (c.name, c.estimate, c.sigma, c.truth)
     kq = r.coefficient("Kq")
     assert kq.estimate == pytest.approx(kq.truth, rel=0.02), (kq.estimate, kq.truth)
     assert not any(c.name.startswith("Kw") for c in r.coefficients)
-    # K1, K3 and Kip take the swing's rectification (a finding,
-    # docs/lab-centrifuge.md): not asserted here
+    # what the linearised loop leaves of the swing's lag: small against its quasi-static part
+    lag2 = r.summary["nuisance"]["swing lag2"]
+    assert abs(lag2["estimate"]) < 1e-6, lag2
 
 
+def test_without_the_loop_response_the_swing_biases_the_odd_terms(synchronous_result):
+    """The negative control: the same dwells fitted with quasi-static columns (the servo's
+    response T(j W) to the swing left out) put the swing's amplitude error into K1, K3 and Kip,
+    each more than 10 sigma off, K1 low, while K2 stays within 3 sigma."""
+    off = synchronous_result.summary["without_loop_response"]
+    assert off["K1"] < -10 and off["K3"] > 10 and off["Kip"] > 10, off
+    assert abs(off["K2"]) <= 3.0, off
+
+
+def test_the_rate_response_is_the_linearised_loop():
+    """coefficients.rate_response against the linearised gimbal equations solved at s = j W
+    (servo_design's plant, outer axis torqued by the compensator, inner axis by an input-axis
+    torque): the gimbal rate per unit of its quasi-static value; T(0) = 1, and at the arm rates
+    of 1 to 10 rad/s it leads by 1e-6 to 4e-4 rad (its magnitude within 1e-4 of 1)."""
+    from piga_fmu import coefficients as coeffs
+    from piga_fmu.servo_design import loop_polynomials
+    p = coeffs.with_servo(coeffs.instrument_parameters("realistic"))
+    num, den = coeffs.rate_response(p)
+    _, _, K_num, K_den = loop_polynomials(p)
+    J_a, M12, H = p["J_X1"] + p["I_X2"], -p["J_X2Y2"], p["H"]
+
+    def solved(s):
+        K = np.polyval(K_num, s) / np.polyval(K_den, s)
+        A = np.array([[J_a * s * s + p["friction_viscous"] * s, M12 * s * s + H * s + K],
+                      [M12 * s * s - H * s, p["I_Y2"] * s * s + p["c_Y2"] * s]])
+        return s * np.linalg.solve(A, [0.0, 1.0])[0]
+
+    assert np.polyval(num, 0.0) / np.polyval(den, 0.0) == pytest.approx(1.0, abs=1e-12)
+    static = solved(1e-7j)
+    for w in (1.0, 3.0, 10.0):
+        T = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+        assert T == pytest.approx(solved(1j * w) / static, abs=1e-9)
+        assert 1e-6 < np.angle(T) < 5e-4 and abs(abs(T) - 1) < 1e-4, (w, T)
 def test_synchronous_vertical_input_axis_only(synchronous_result):
     """The input axis up and down only: no swing, K2 and K3 go with K0 and K1 (a_i = +-1 g),
     and every term is within 3 sigma of the truth (the same dwells as the shipped plan's)."""

@@ -15,7 +15,8 @@ Two platform modes (fixture.platform, docs/lab-centrifuge.md).
 - "synchronous" (platform_mode 1): the case keeps its orientation in the lab and sees no arm
   rate; the load turns in the case at W. The input axis vertical (up, down) or 45 deg from it
   (the load's share on it then swings the gimbal); the counted angle is fitted in the time
-  domain with the model equation's terms integrated along every dwell (run_synchronous).
+  domain with the model equation's terms integrated along every dwell, each through the
+  servo loop's known response T(s) (coefficients.rate_response; run_synchronous).
 
 The radius. An input a_i -> (1 + e) a_i (e = radius_error + 2 arm_rate_error) moves K1 by
 e K1, K2 by 2 e K2 and K3 by 3 e K3: K1 takes it, K2 does not see it. fit.k1 "estimate"
@@ -443,12 +444,13 @@ def error_budget(plan, truth, result, data):
 # --- the synchronous counter-rotating platform -------------------------------------------------
 # The case keeps its orientation in the lab: no arm rate, only the Earth's (constant); the load
 # turns in the case at the arm rate W. Each dwell is read over whole arm turns, and the counted
-# angle is fitted in the time domain: alpha(t) = alpha_0 + integral of sum_k K_k r_k(a(t)) dt
-# (the model equation's terms, integrated along the dwell at the lab's inputs) + the angle's
-# periodic parts at the counted alpha (its harmonics, and those of phi - alpha and phi + alpha:
-# the load turning relative to the gimbal drives the servo at W -+ E, far from quasi-static),
-# one set per dwell. The inputs are held over each communication step as the co-simulation
-# hands them to PIGA, so the integrals are sums of the held values.
+# angle is fitted in the time domain: alpha(t) = alpha_0 + integral of sum_k K_k T r_k(a(t)) dt
+# (the model equation's terms at the lab's inputs, carried by the servo loop's known response
+# T, integrated along the dwell) + the angle's periodic parts at the counted alpha (its
+# harmonics, and those of phi - alpha and phi + alpha: the load turning relative to the gimbal
+# drives the servo at W -+ E, far from quasi-static), one set per dwell. The inputs are held
+# over each communication step as the co-simulation hands them to PIGA, so the integrals are
+# sums of the held values.
 # the periodic parts of each dwell's angle: cos and sin of m phi + n alpha; the load turning
 # relative to the gimbal (phi -+ alpha and their harmonics) and the swing's (2 phi -+ alpha)
 SYNC_LOCAL = [(0, 1), (0, 2), (1, -1), (1, 1), (2, -2), (2, 2), (2, -1), (2, 1), (1, -2),
@@ -549,11 +551,10 @@ def sync_terms(mounts):
     tilted = any(m.startswith("tilted") for m in mounts)
     t = []
     if tilted:
-        swing = "takes the swing's rectification (docs/lab-centrifuge.md)"
         t += [("K0", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai), lambda c, p: c["K0"], ""),
-              ("K1", "rad/s/g", lambda ai, ao, ap, q: ai, lambda c, p: c["K1"], swing),
+              ("K1", "rad/s/g", lambda ai, ao, ap, q: ai, lambda c, p: c["K1"], ""),
               ("K2", "rad/s/g^2", lambda ai, ao, ap, q: ai ** 2, lambda c, p: c["K2"], ""),
-              ("K3", "rad/s/g^3", lambda ai, ao, ap, q: ai ** 3, lambda c, p: c["K3"], swing)]
+              ("K3", "rad/s/g^3", lambda ai, ao, ap, q: ai ** 3, lambda c, p: c["K3"], "")]
     else:
         t += [("K0+K2", "rad/s", lambda ai, ao, ap, q: np.ones_like(ai),
                lambda c, p: c["K0"] + c["K2"], "a_i = +-1 g: K2 a_i^2 is K2"),
@@ -564,8 +565,7 @@ def sync_terms(mounts):
           ("K1*delta_p", "rad/s/g", lambda ai, ao, ap, q: -ao,
            lambda c, p: c["K1"] * c["delta_p"], "minus the a_o term"),
           ("Kio", "rad/s/g^2", lambda ai, ao, ap, q: ai * ao, lambda c, p: c["Kio"], ""),
-          ("Kip", "rad/s/g^2", lambda ai, ao, ap, q: ai * ap, lambda c, p: c["Kip"],
-           "with a tilted mount it takes the swing's rectification"),
+          ("Kip", "rad/s/g^2", lambda ai, ao, ap, q: ai * ap, lambda c, p: c["Kip"], ""),
           ("Koo", "rad/s/g^2", lambda ai, ao, ap, q: ao ** 2, lambda c, p: c["Koo"], ""),
           ("Kpp", "rad/s/g^2", lambda ai, ao, ap, q: ap ** 2, lambda c, p: c["Kpp"], ""),
           ("Kpo", "rad/s/g^2", lambda ai, ao, ap, q: ao * ap, lambda c, p: c["Kpo"], ""),
@@ -731,6 +731,11 @@ def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
         g0=G0, definition=coeffs.DEFINITION,
         nuisance={n: dict(estimate=result.value(n), sigma=float(result.std[i]))
                   for i, n in enumerate(result.names) if n in SWING})
+    if any(n in SWING for n in names):
+        # the negative control: the same dwells with quasi-static columns (the loop's response
+        # left out), each term's error in its sigma
+        plain = sync_fit(plan, runs, params, cpr, loop_response=False)[3]
+        summary["without_loop_response"] = {c.name: c.normalised_error for c in plain}
     if "K2" in result.names:
         summary["sigma_K2_per_K1"] = float(result.std[result.names.index("K2")] / truth["K1"])
         summary["target_sigma_K2_per_K1"] = 1e-7

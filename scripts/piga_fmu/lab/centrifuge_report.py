@@ -131,10 +131,18 @@ def sync_markdown(result, command, plots):
               "docs/lab-centrifuge.md)."]
     if "sigma_K2_per_K1" in s:
         lines += [f"sigma(K2)/K1 = {s['sigma_K2_per_K1']:.2e} per g (target 1e-7). The tilted "
-                  "mounts swing the gimbal; the swing's lag is fitted (nuisance: "
+                  "mounts swing the gimbal, which carries the swing with the servo loop's "
+                  "response T(j W) (coefficients.rate_response, from the instrument's "
+                  "parameters): every term's column holds it, and what the linearised loop "
+                  "leaves is fitted (nuisance: "
                   + ", ".join(f"{n} {v['estimate']:+.3e} +- {v['sigma']:.1e}"
-                              for n, v in s["nuisance"].items())
-                  + "), and its rectification goes into K1, K3 and Kip."]
+                              for n, v in s["nuisance"].items()) + ")."]
+    if "without_loop_response" in s:
+        lines += ["", "Without the loop's response (quasi-static columns, the same dwells) the "
+                  "swing's amplitude, off by T(j W) - 1, goes into the odd terms: "
+                  + ", ".join(f"{n} {v:+.1f} sigma" for n, v in
+                              s["without_loop_response"].items()
+                              if n in ("K1", "K3", "Kip", "Kioo", "Kipp", "K2")) + "."]
         k2 = result.coefficient("K2")
         lines += ["", "## K2 with and without counter-rotation", "",
                   f"Here the case sees no arm rate: K2 - truth = {k2.estimate - k2.truth:+.3e} "

@@ -341,9 +341,8 @@ def rate_response(p):
     num = -P.polymul([0.0, 1.0], P.polyadd(P.polymul(k_den, gyro_out), k_num))
     den = P.polysub(P.polymul(k_den, P.polymul([0.0, d, J_a], [0.0, c, I])),
                     P.polymul(P.polyadd(P.polymul(k_den, gyro_out), k_num), gyro_in))
-    # both vanish at s = 0 (the integrator of the compensator and alpha's own): cancel s
-    while abs(num[0]) < 1e-300 * max(abs(num)) or num[0] == 0.0:
-        num, den = num[1:], den[1:]
-    num, den = P.polytrim(num), P.polytrim(den)
+    # both vanish exactly at s = 0 (the compensator's integrator, alpha's own): cancel one s
+    assert num[0] == 0.0 and den[0] == 0.0
+    num, den = num[1:], den[1:]
     scale = den[0] / num[0]
     return (num * scale)[::-1], den[::-1]

@@ -678,7 +678,7 @@ def sync_blocks(plan, runs, cpr, terms, response=None):
 def sync_fit(plan, runs, params, cpr, loop_response=True):
     """The synchronous dwells' joint fit: (terms, blocks, BlockFit, coefficients). With
     loop_response the terms' columns carry the servo loop's known response (loop_filter);
-    without, they are the quasi-static integrals (the swing's rectification then goes into
+    without, they are the quasi-static integrals (the swing's amplitude error then goes into
     K1, K3 and Kip: docs/lab-centrifuge.md)."""
     from .fit import Coefficient, fit_blocks
     mounts = plan["fixture"]["mounts"]

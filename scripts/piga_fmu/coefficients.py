@@ -337,11 +337,12 @@ def gimbal_rate_responses(p):
     _, _, Kn, Kd = loop_polynomials(q)        # K (1 + eps_tm) = Kn / Kd
     H, M12 = q["H"], -q["J_X2Y2"]
     J_a, I, c = q["J_X1"] + q["I_X2"], q["I_Y2"], q["c_Y2"]
+    visc = q.get("friction_viscous", 0.0)    # the outer bearing's viscous friction
     s1 = np.array([1.0, 0.0])
     outer_diag = np.polyadd(np.polymul([M12, H, 0.0], Kd), Kn)     # (M12 s^2 + H s + K) Kd
     inner_diag = np.array([I, c, 0.0])                               # I s^2 + c s
-    # det Kd of [[J_a s^2, M12 s^2 + H s + K], [M12 s^2 - H s, I s^2 + c s]]
-    den = np.polysub(np.polymul(np.polymul([J_a, 0.0, 0.0], inner_diag), Kd),
+    # det Kd of [[J_a s^2 + visc s, M12 s^2 + H s + K], [M12 s^2 - H s, I s^2 + c s]]
+    den = np.polysub(np.polymul(np.polymul([J_a, visc, 0.0], inner_diag), Kd),
                      np.polymul(outer_diag, [M12, -H, 0.0]))
     inner = (H * np.polymul(s1, outer_diag), den)
     outer = (H * np.polymul(s1, np.polymul(inner_diag, Kd)), den)
@@ -351,3 +352,13 @@ def gimbal_rate_responses(p):
             num, d = num[:-1], d[:-1]
         return num / d[0], d / d[0]
     return {"inner": reduced(*inner), "outer": reduced(*outer)}
+
+
+def rate_response(p):
+    """T(s) = alpha_dot / (its quasi-static value) for an input-axis torque (m l a_i, any
+    model-equation term's torque about the output axis) varying in time: the closed servo loop
+    of servo_design, linearised at beta = 0. (numerator, denominator), highest power first,
+    T(0) = 1. A load that swings the gimbal at a rate W is carried by the gimbal with T(j W):
+    the servo must supply the outer gimbal's J_a alpha_ddot, and its lag behind that torque is
+    what T - 1 holds (mostly J_a / k_i')."""
+    return gimbal_rate_responses(p)["inner"]

@@ -191,6 +191,33 @@ class Instances:
             slave.enterInitializationMode()
             slave.exitInitializationMode()
 
+    def read(self, base_values, piga_values, rtol, step, n, arm_angle=False):
+        """One run of the pair from rest, n communication steps of `step` s, reading PIGA's
+        encoder count at every point as the lab's counter latches it (and the arm's own
+        encoder, BaseMotion's fixture_angle, where asked): (times, counts, arm angles or
+        None)."""
+        from ..driver import INPUTS
+        bm, pg = self.pair
+        times = np.arange(n + 1) * step
+        counts = np.empty(n + 1, dtype=np.int64)
+        arm = np.empty(n + 1) if arm_angle else None
+        self.start(base_values, piga_values, rtol)
+        b, s = self.base, self.piga
+        out_vr = [bm.vr[v] for v in INPUTS] + ([bm.vr["fixture_angle"]] if arm_angle else [])
+        in_vr, pulses_vr, m = [pg.vr[v] for v in INPUTS], [pg.vr["pulses"]], len(INPUTS)
+        for k in range(n + 1):
+            values = b.getReal(out_vr)
+            s.setReal(in_vr, values[:m])
+            if arm_angle:
+                arm[k] = values[m]
+            counts[k] = s.getInteger(pulses_vr)[0]
+            if k < n:
+                b.doStep(times[k], step)
+                s.doStep(times[k], step)
+        s.terminate()
+        b.terminate()
+        return times, counts, arm
+
     def close(self):
         self.base.freeInstance()
         self.piga.freeInstance()
@@ -198,31 +225,14 @@ class Instances:
 
 def run_one(instances, plan, piga_values, k1, level, mount, direction, radius, seed):
     """Spin-up, settle, then at least one whole gimbal revolution, read at every step."""
-    from ..driver import INPUTS
-    bm, pg = instances.pair
     fx, sim = plan["fixture"], plan["simulation"]
     base = base_values(plan, level, mount, direction, radius)
     hold = fx["ramp_time"] + fx["settle"]
     dwell = max(fx["min_dwell"], 1.05 * 2 * math.pi / (abs(k1) * level))
     h = sim["step"]
-    n = int(math.ceil((hold + dwell) / h))
-    times = np.arange(n + 1) * h
-    counts = np.empty(n + 1, dtype=np.int64)
-    arm = np.empty(n + 1)
-    instances.start(base, dict(piga_values, noise_seed=seed), sim["rtol"])
-    b, s = instances.base, instances.piga
-    out_vr = [bm.vr[v] for v in INPUTS] + [bm.vr["fixture_angle"]]
-    in_vr, pulses_vr = [pg.vr[v] for v in INPUTS], [pg.vr["pulses"]]
-    for k in range(n + 1):
-        values = b.getReal(out_vr)
-        s.setReal(in_vr, values[:-1])
-        arm[k] = values[-1]                        # the arm's own encoder
-        counts[k] = s.getInteger(pulses_vr)[0]     # 2.3e6 counts at most: no 2^32 wrap
-        if k < n:
-            b.doStep(times[k], h)
-            s.doStep(times[k], h)
-    s.terminate()
-    b.terminate()
+    # (2.3e6 counts at most: no 2^32 wrap)
+    times, counts, arm = instances.read(base, dict(piga_values, noise_seed=seed), sim["rtol"],
+                                        h, int(math.ceil((hold + dwell) / h)), arm_angle=True)
     keep = times >= hold - 1e-9
     cpr = int(piga_values.get("counts_per_rev", 65536))
     rate, sigma, turns, modulation = mean_rate(times[keep], counts[keep], cpr, arm[keep])
@@ -488,8 +498,6 @@ def _rot(axis, angle):
 def run_sync_one(instances, plan, piga_values, k1, level, mount, direction, radius, seed):
     """Spin-up, settle, then whole arm turns covering at least min_dwell and one gimbal
     revolution at the mount's 1 g share on the input axis."""
-    from ..driver import INPUTS
-    bm, pg = instances.pair
     fx, sim = plan["fixture"], plan["simulation"]
     pitch, roll = SYNC_MOUNTS[mount]
     W = direction * math.sqrt(level * G0 / radius)
@@ -502,23 +510,8 @@ def run_sync_one(instances, plan, piga_values, k1, level, mount, direction, radi
     need = max(fx["min_dwell"], 1.05 * 2 * math.pi / (abs(k1) * abs(math.sin(pitch))))
     dwell = math.ceil(need / turn) * turn
     h = sim["step"]
-    n = int(math.ceil((hold + dwell) / h))
-    times = np.arange(n + 1) * h
-    counts, arm = np.empty(n + 1, dtype=np.int64), np.empty(n + 1)
-    instances.start(base, dict(piga_values, noise_seed=seed), sim["rtol"])
-    b, s = instances.base, instances.piga
-    out_vr = [bm.vr[v] for v in INPUTS] + [bm.vr["fixture_angle"]]
-    in_vr, pulses_vr = [pg.vr[v] for v in INPUTS], [pg.vr["pulses"]]
-    for k in range(n + 1):
-        values = b.getReal(out_vr)
-        s.setReal(in_vr, values[:-1])
-        arm[k] = values[-1]
-        counts[k] = s.getInteger(pulses_vr)[0]
-        if k < n:
-            b.doStep(times[k], h)
-            s.doStep(times[k], h)
-    s.terminate()
-    b.terminate()
+    times, counts, arm = instances.read(base, dict(piga_values, noise_seed=seed), sim["rtol"],
+                                        h, int(math.ceil((hold + dwell) / h)), arm_angle=True)
     # the window: from the end of the settling to the last sample within whole arm turns
     first = int(math.ceil(hold / h - 1e-9))
     last = first + int(math.floor(dwell / h + 1e-9))

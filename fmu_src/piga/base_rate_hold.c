@@ -1,5 +1,6 @@
 /* The base-rate hold (base_rate_hold.h). */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "base_rate_hold.h"
@@ -14,8 +15,34 @@ void piga_specific_force(const BaseMotion *u, double t, double a[3])
     piga_specific_force_since(u, t - u->t_k, a);
 }
 
+/* Whether u holds the rate constant at s > 0: no slope, curvature or jerk (all +0.0) and no
+ * blend (+-0.0). Then every term the hold adds to omega_k is a zero, the polynomial's +0.0
+ * and the blend's +-0.0 whatever its basis, so the rate is omega_k + 0.0 and its derivative
+ * +0.0, the same bits as the full formula at a fraction of its cost. */
+static int base_rate_hold_is_constant(const BaseMotion *u, double s)
+{
+    uint64_t bits = 0;
+    for (int i = 0; i < 3; i++) {
+        uint64_t b[5];
+        memcpy(&b[0], &u->domega[i], sizeof b[0]);
+        memcpy(&b[1], &u->curvature[i], sizeof b[1]);
+        memcpy(&b[2], &u->jerk[i], sizeof b[2]);
+        memcpy(&b[3], &u->blend[i], sizeof b[3]);
+        memcpy(&b[4], &u->blend_slope[i], sizeof b[4]);
+        bits |= b[0] | b[1] | b[2] | (b[3] << 1) | (b[4] << 1);  /* (<< 1: either zero) */
+    }
+    return bits == 0 && s > 0.0;
+}
+
 void piga_base_rate_since(const BaseMotion *u, double s, double omega0[3], double domega0[3])
 {
+    if (base_rate_hold_is_constant(u, s)) {
+        for (int i = 0; i < 3; i++)
+            omega0[i] = u->omega_k[i] + 0.0;
+        if (domega0)
+            domega0[0] = domega0[1] = domega0[2] = 0.0;
+        return;
+    }
     if (domega0) {
         double dh00 = 0.0, dh10 = 0.0;  /* the derivatives of the cubic Hermite basis */
         if (u->blend_span > 0.0 && s < u->blend_span) {

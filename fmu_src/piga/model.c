@@ -326,7 +326,9 @@ int piga_error_weights_of(const PigaParameters *p, const double z[PIGA_NX],
     const int momentum[2] = {Z_P_ALPHA, Z_P_BETA};
     for (int k = 0; k < 2; k++) {
         const int i = momentum[k];
-        const double tolerated = fmax(mass[k] / ewt[i], 100.0 * DBL_EPSILON * fabs(z[i]));
+        /* fmax without the call (a zero of either sign fails the test below either way) */
+        const double by_mass = mass[k] / ewt[i], floor_ulp = 100.0 * DBL_EPSILON * fabs(z[i]);
+        const double tolerated = by_mass >= floor_ulp || isnan(floor_ulp) ? by_mass : floor_ulp;
         if (!(tolerated > 0.0))
             return -1;
         ewt[i] = 1.0 / tolerated;

@@ -46,6 +46,7 @@ struct OdeSolver {
     int stop_time_set;          /* a stop time may still be set in CVODE */
     int warming_up;             /* the right-hand side is y' = 0 (warm_up) */
     int held;                   /* ERK's controller is the held regime's (ode_solver_set_held) */
+    int integrated;             /* the last ode_solver_advance called CVode or ERKStepEvolve */
     OdeSolverStats before_reinit;  /* CVODE's counters restart at every CVodeReInit */
 };
 
@@ -364,6 +365,7 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
     }
     sunrealtype t = 0.0;
     s->error_reported = 0;
+    s->integrated = 0;
     /* CV_NORMAL's loop, step by step: internal steps until one ends at or past t_out (or at
      * the stop time), the root functions checked at each step's end, then the state at t_out
      * from the last step's interpolant. */
@@ -390,6 +392,7 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
             flag = CV_TOO_MUCH_WORK;
             break;
         }
+        s->integrated = 1;
         flag = erk ? ERKStepEvolve(s->erk, t_out, s->y, &t, ARK_ONE_STEP)
                    : CVode(s->cvode, t_out, s->y, &t, CV_ONE_STEP);
         if (flag < 0 || (flag >= 0 && s->error_reported))
@@ -479,6 +482,11 @@ double ode_solver_next_step_size(const OdeSolver *s)
     const int flag = s->method == ODE_ERK ? ERKStepGetCurrentStep(s->erk, &h)
                                              : CVodeGetCurrentStep(s->cvode, &h);
     return flag == CV_SUCCESS ? fabs(h) : 0.0;
+}
+
+int ode_solver_integrated(const OdeSolver *s)
+{
+    return s->integrated;
 }
 
 int ode_solver_stepped_past(const OdeSolver *s, double t)

@@ -83,6 +83,10 @@ int ode_solver_stepped_past(const OdeSolver *s, double t);
 /* The step size CVODE will try next (0 if unknown). */
 double ode_solver_next_step_size(const OdeSolver *s);
 
+/* Whether the last ode_solver_advance called the integrator: where it did not, and nothing
+ * restarted it since, the last and next step sizes are those it reported before. */
+int ode_solver_integrated(const OdeSolver *s);
+
 /* Human-readable name of a CVODE return flag. */
 const char *ode_solver_flag_name(int flag);
 

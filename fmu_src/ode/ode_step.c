@@ -260,6 +260,7 @@ static Status ode_solver_step(Instance *inst, double t_end, double *reached)
     OdeSolver *solver = inst->res.ode.solver;
     const int restart = d->restart || !d->started;
     const int started = d->started;
+    int restarted = 0;
     int jumpy = ode_load_inputs(inst, inst->time, t_end);
     if (ode_begin_live(inst, restart))  /* the master's inputs, not the model's hold */
         jumpy = started && d->restart && !restart;
@@ -279,6 +280,7 @@ static Status ode_solver_step(Instance *inst, double t_end, double *reached)
         }
         log_event(inst, "%s: solver restarted at t = %.17g", inst->call, inst->time);
         d->restart = 0;
+        restarted = 1;
     }
     /* ERK: every step ends at the communication point; its interpolant is far less accurate
      * than its steps (a one-step method pays nothing for the stop but the shorter step) */
@@ -289,8 +291,10 @@ static Status ode_solver_step(Instance *inst, double t_end, double *reached)
     /* outputs belong to the time reached (within the step: the origin's rounding) */
     *reached = flag != 0 ? fmin(fmax(d->t_origin + tau, t_start), t_end) : t_end;
     inst->time = *reached;
-    d->last_step = ode_solver_last_step(solver);
-    d->next_step = ode_solver_next_step_size(solver);
+    if (restarted || ode_solver_integrated(solver)) {  /* (else what they were: no calls) */
+        d->last_step = ode_solver_last_step(solver);
+        d->next_step = ode_solver_next_step_size(solver);
+    }
     if (ode_step_outputs(inst) != 0)
         return STATUS_ERROR;
     if (flag == ODE_ROOT) {  /* lost inside the step: stop where it happened */

@@ -15,23 +15,27 @@ void piga_specific_force(const BaseMotion *u, double t, double a[3])
     piga_specific_force_since(u, t - u->t_k, a);
 }
 
+static inline uint64_t bits_of(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    return b;
+}
+
 /* Whether u holds the rate constant at s > 0: no slope, curvature or jerk (all +0.0) and no
  * blend (+-0.0). Then every term the hold adds to omega_k is a zero, the polynomial's +0.0
  * and the blend's +-0.0 whatever its basis, so the rate is omega_k + 0.0 and its derivative
  * +0.0, the same bits as the full formula at a fraction of its cost. */
 static int base_rate_hold_is_constant(const BaseMotion *u, double s)
 {
-    uint64_t bits = 0;
-    for (int i = 0; i < 3; i++) {
-        uint64_t b[5];
-        memcpy(&b[0], &u->domega[i], sizeof b[0]);
-        memcpy(&b[1], &u->curvature[i], sizeof b[1]);
-        memcpy(&b[2], &u->jerk[i], sizeof b[2]);
-        memcpy(&b[3], &u->blend[i], sizeof b[3]);
-        memcpy(&b[4], &u->blend_slope[i], sizeof b[4]);
-        bits |= b[0] | b[1] | b[2] | (b[3] << 1) | (b[4] << 1);  /* (<< 1: either zero) */
-    }
-    return bits == 0 && s > 0.0;
+    const uint64_t plus_zero = bits_of(u->domega[0]) | bits_of(u->domega[1])
+                             | bits_of(u->domega[2]) | bits_of(u->curvature[0])
+                             | bits_of(u->curvature[1]) | bits_of(u->curvature[2])
+                             | bits_of(u->jerk[0]) | bits_of(u->jerk[1]) | bits_of(u->jerk[2]);
+    const uint64_t any_zero = bits_of(u->blend[0]) | bits_of(u->blend[1])
+                            | bits_of(u->blend[2]) | bits_of(u->blend_slope[0])
+                            | bits_of(u->blend_slope[1]) | bits_of(u->blend_slope[2]);
+    return (plus_zero | (any_zero << 1)) == 0 && s > 0.0;  /* (<< 1: a zero of either sign) */
 }
 
 void piga_base_rate_since(const BaseMotion *u, double s, double omega0[3], double domega0[3])

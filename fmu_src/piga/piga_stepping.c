@@ -2,7 +2,6 @@
  * weights, the integrator of its regime, the conditions under which its result means
  * nothing, and its outputs from the integrated state. */
 #include <math.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -27,20 +26,6 @@ static int piga_ode_rhs(Instance *inst, double tau, const double *z, double *zdo
     return piga_derivatives(&inst->model.params, u, s, z, zdot) != 0 ? -1 : 0;
 }
 
-/* Whether n doubles have the same bits: a loop of constant length the compiler unrolls, where
- * memcmp is a call. */
-static inline int same_bits(const double *a, const double *b, int n)
-{
-    uint64_t diff = 0;
-    for (int i = 0; i < n; i++) {
-        uint64_t x, y;
-        memcpy(&x, &a[i], sizeof x);
-        memcpy(&y, &b[i], sizeof y);
-        diff |= x ^ y;
-    }
-    return diff == 0;
-}
-
 /* piga_rates, remembered: a step's end, where the loss margins are checked, is the next
  * step's start, where the solver asks for the error weights, and with constant inputs both
  * take the rates at the same base rate (a tenth of a BDF step's instructions). Keyed on all
@@ -49,8 +34,8 @@ static int piga_rates_at(Instance *inst, const double *z, const double omega[3],
                          double *x)
 {
     PigaRatesMemo *r = &inst->res.rates;
-    if (r->valid && same_bits(r->z, z, PIGA_NX) && same_bits(r->omega, omega, 3)
-        && same_bits(&r->H, &H, 1)) {
+    if (r->valid && memcmp(r->z, z, sizeof r->z) == 0
+        && memcmp(r->omega, omega, sizeof r->omega) == 0 && memcmp(&r->H, &H, sizeof H) == 0) {
         memcpy(x, r->x, sizeof r->x);
         return 0;
     }

@@ -333,11 +333,12 @@ static int locate_root(OdeSolver *s, double t_lo, const double *g_lo, double t_h
  * finite; checked after every internal step, so a loop of constant length. */
 static int all_finite(const double *v)
 {
-    int finite = 1;
+    /* finite * 0 is a zero, inf and NaN give NaN: one test for all */
+    double zeros = 0.0;
     SMALL_UNROLL
     for (int i = 0; i < SMALL_VECTOR_N; i++)
-        finite &= isfinite(v[i]) != 0;
-    return finite;
+        zeros += v[i] * 0.0;
+    return zeros == 0.0;
 }
 
 int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,

@@ -349,7 +349,7 @@ Status model_do_step(Instance *inst, double t_end, double *reached)
         d->restart = 1;
     }
     const double since = fabs(inst->time - d->t_origin);  /* at most ORIGIN_SPAN */
-    const Status status = t_end - inst->time < TINY_STEP * fmax(1.0, since)
+    const Status status = t_end - inst->time < TINY_STEP * (since > 1.0 ? since : 1.0)
                         ? ode_tiny_step(inst, t_end, reached)
                         : ode_solver_step(inst, t_end, reached);
     inst->res.ode.live = 0;  /* outside a step the model sees its hold */

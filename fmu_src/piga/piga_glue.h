@@ -24,7 +24,17 @@ void piga_motion_samples(const Instance *inst, double t, MotionSample *x);
 /* The base motion the model sees inside a step at the solvers' time tau (t - the ODE
  * layer's origin): the step's hold, or the master's inputs there (intermediate update); *s
  * is the time since its t_k, exact in the solvers' frame. */
-const BaseMotion *piga_motion_at(Instance *inst, double tau, double *s);
+const BaseMotion *piga_motion_live(Instance *inst, double tau, double *s);
+/* (inline: the hold's case, every evaluation's without intermediate update, is two loads and
+ * a subtraction) */
+static inline const BaseMotion *piga_motion_at(Instance *inst, double tau, double *s)
+{
+    if (ode_inputs_live(inst))
+        return piga_motion_live(inst, tau, s);
+    const BaseMotion *u = &inst->model.motion;
+    *s = tau - (u->t_k - ode_origin(inst));
+    return u;
+}
 /* The ODE layer's load_inputs, input_jump and live_inputs (ode_step.h). */
 OdeInputs piga_load_inputs(Instance *inst, double t, double t_end, int first);
 int piga_input_jump(Instance *inst, double t, double *f_before, double *f_now, double *ewt);

@@ -141,14 +141,11 @@ int piga_input_jump(Instance *inst, double t, double *f_before, double *f_now, d
  * master is asked once per time: Newton iterations and the Jacobian's columns share one
  * answer. The hold's t_k is absolute: tau - (t_k - origin) is s without the rounding of
  * origin + tau (2.4e-7 s at 1.7e9 s). */
-const BaseMotion *piga_motion_at(Instance *inst, double tau, double *s)
+const BaseMotion *piga_motion_live(Instance *inst, double tau, double *s)
 {
     ModelResources *r = &inst->res;
     const BaseMotion *u = &inst->model.motion;
     const double origin = ode_origin(inst), s_hold = tau - (u->t_k - origin);
-    *s = s_hold;
-    if (!ode_inputs_live(inst))
-        return u;
     *s = 0.0;
     if (tau == r->sample_time)
         return &r->sample;

@@ -1,5 +1,6 @@
 /* The base-rate hold (base_rate_hold.h). */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "base_rate_hold.h"
@@ -14,8 +15,38 @@ void piga_specific_force(const BaseMotion *u, double t, double a[3])
     piga_specific_force_since(u, t - u->t_k, a);
 }
 
+static inline uint64_t bits_of(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    return b;
+}
+
+/* Whether u holds the rate constant at s > 0: no slope, curvature or jerk (all +0.0) and no
+ * blend (+-0.0). Then every term the hold adds to omega_k is a zero, the polynomial's +0.0
+ * and the blend's +-0.0 whatever its basis, so the rate is omega_k + 0.0 and its derivative
+ * +0.0, the same bits as the full formula at a fraction of its cost. */
+static int base_rate_hold_is_constant(const BaseMotion *u, double s)
+{
+    const uint64_t plus_zero = bits_of(u->domega[0]) | bits_of(u->domega[1])
+                             | bits_of(u->domega[2]) | bits_of(u->curvature[0])
+                             | bits_of(u->curvature[1]) | bits_of(u->curvature[2])
+                             | bits_of(u->jerk[0]) | bits_of(u->jerk[1]) | bits_of(u->jerk[2]);
+    const uint64_t any_zero = bits_of(u->blend[0]) | bits_of(u->blend[1])
+                            | bits_of(u->blend[2]) | bits_of(u->blend_slope[0])
+                            | bits_of(u->blend_slope[1]) | bits_of(u->blend_slope[2]);
+    return (plus_zero | (any_zero << 1)) == 0 && s > 0.0;  /* (<< 1: a zero of either sign) */
+}
+
 void piga_base_rate_since(const BaseMotion *u, double s, double omega0[3], double domega0[3])
 {
+    if (base_rate_hold_is_constant(u, s)) {
+        for (int i = 0; i < 3; i++)
+            omega0[i] = u->omega_k[i] + 0.0;
+        if (domega0)
+            domega0[0] = domega0[1] = domega0[2] = 0.0;
+        return;
+    }
     if (domega0) {
         double dh00 = 0.0, dh10 = 0.0;  /* the derivatives of the cubic Hermite basis */
         if (u->blend_span > 0.0 && s < u->blend_span) {

@@ -62,17 +62,24 @@ class Fit:
         return dict(zip(self.names, map(float, self.estimate)))
 
 
-def weighted_least_squares(X, y, sigma):
-    """(estimate, covariance, estimator G) of y = X b + e, e ~ N(0, diag(sigma^2))."""
-    w = 1.0 / np.asarray(sigma, float)
-    A = X * w[:, None]
-    # column scaling: the terms' units make the columns differ by many orders of magnitude
+def scaled_qr(A):
+    """QR of A with its columns scaled to unit norm (the terms' units make the columns differ
+    by many orders of magnitude): (Q, R, scale). LinAlgError where the test does not excite
+    every term."""
     scale = np.linalg.norm(A, axis=0)
     scale[scale == 0] = 1.0
     Q, R = np.linalg.qr(A / scale)
     if np.min(np.abs(np.diag(R))) < 1e-10 * np.max(np.abs(np.diag(R))):
         raise np.linalg.LinAlgError("the test does not excite every term: the design matrix "
                                     "is rank deficient")
+    return Q, R, scale
+
+
+def weighted_least_squares(X, y, sigma):
+    """(estimate, covariance, estimator G) of y = X b + e, e ~ N(0, diag(sigma^2))."""
+    w = 1.0 / np.asarray(sigma, float)
+    A = X * w[:, None]
+    Q, R, scale = scaled_qr(A)
     Rinv = np.linalg.inv(R)
     G = (Rinv @ Q.T) * w[None, :] / scale[:, None]
     cov = (Rinv @ Rinv.T) / np.outer(scale, scale)
@@ -173,12 +180,7 @@ def fit_blocks(names, blocks, noise=None):
         xs.append((X - Q @ (Q.T @ X)) * w)
         ys.append((y - Q @ (Q.T @ y)) * w)
     A, y = np.vstack(xs), np.concatenate(ys)
-    scale = np.linalg.norm(A, axis=0)
-    scale[scale == 0] = 1.0
-    Q, R = np.linalg.qr(A / scale)
-    if np.min(np.abs(np.diag(R))) < 1e-10 * np.max(np.abs(np.diag(R))):
-        raise np.linalg.LinAlgError("the test does not excite every term: the design matrix "
-                                    "is rank deficient")
+    Q, R, scale = scaled_qr(A)
     b = np.linalg.solve(R, Q.T @ y) / scale
     dof = len(y) - A.shape[1] - sum(L.shape[1] for _, _, L in blocks)
     residuals, start = [], 0

@@ -340,3 +340,70 @@ def test_the_outer_axis_leak_is_the_fmus():
     leak = response.at("outer", 1j * c[0]) * response.cos_b * response.ml_over_H * 2.0
     assert abs(complex(c[1], -c[2]) - leak) <= 0.01 * abs(leak), (c, leak)
     assert abs(leak) > 3e-5, leak
+
+
+@pytest.mark.parametrize("key,experiment,name,scale", [
+    ("rate_error", "scale factor", "Delta_x", 30.0),
+    ("osc_frequency_error", "input-axis angular acceleration", "dDelta_x", 30.0)])
+def test_the_error_budget_is_what_a_rerun_with_the_rate_error_changed_gives(
+        comparisons, key, experiment, name, scale):
+    """The budget's entry for a table rate error the lab does not know (BaseMotion turns at
+    the commanded rate, or oscillates at the commanded frequency, times 1 + e; the lab's
+    kinematics are the commanded ones), propagated through the fit's estimator, against a
+    direct rerun with the error 1 + 30 times the plan's (the same seeds): the change is 30
+    times the entry within 3 sqrt(2) sigma per harmonic (the two runs count differently)
+    and within 5 % of its norm. On the scale factor the rate error enters Delta_x w_x one
+    to one (Delta_x = -1: the counted angle is against the turning case), so the entry is
+    the rate error itself within 1 %."""
+    import numpy as np
+    plan = plans.load("rate-table")
+    e = plan["fixture"]["errors"][key] or rate_table.REFERENCE_ERROR
+    source = next(s for s in comparisons[name]["budget"] if s.startswith(
+        rate_table.TABLE_ERROR_NAMES[key]))
+    plan["experiments"] = [experiment]
+    plan["fixture"]["errors"][key] = plan["fixture"]["errors"][key] + scale * e
+    rerun = {c["name"]: c for c in rate_table.run_test(plan)["comparisons"]}
+    c = comparisons[name]
+    predicted = scale * np.array(c["budget"][source]["shift"])
+    change = np.array(rerun[name]["identified"]) - np.array(c["identified"])
+    assert np.all(np.abs(change - predicted) <= 3 * np.sqrt(2) * np.array(c["sigma"])), (
+        change, predicted, c["sigma"])
+    assert np.linalg.norm(change - predicted) <= 0.05 * np.linalg.norm(predicted), (
+        change, predicted)
+    if key == "rate_error":
+        assert c["budget"][source]["relative"] == pytest.approx(e, rel=0.01), c["budget"]
+
+
+def test_the_table_rate_errors_are_checked():
+    for bad in (2e-3, float("nan"), -1.0):
+        plan = plans.load("rate-table")
+        plan["fixture"]["errors"]["osc_frequency_error"] = bad
+        with pytest.raises(rate_table.UserError,
+                           match="fixture.errors.osc_frequency_error .* within"):
+            rate_table.check(plan)
+
+
+def test_a_bad_rate_error_is_one_line_exit_2(tmp_path):
+    plan = tmp_path / "plan.json"
+    plan.write_text('{"fixture": {"errors": {"rate_error": 0.5}}}')
+    r = subprocess.run([sys.executable, "-m", "piga_fmu", "lab", "rate-table", "--plan",
+                        str(plan), "--out", str(tmp_path / "out")],
+                       capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.count("\n") == 1 and "fixture.errors.rate_error" in r.stderr, r.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_true_table_is_the_commanded_one_times_1_plus_e():
+    """BaseMotion gets the true rate, amplitude and frequency; the start angle (and with
+    it the lab's centring of the swing) stays the commanded one."""
+    fx = plans.load("rate-table")["fixture"]
+    errors = dict(rate_error=1e-5, osc_amplitude_error=2e-5, osc_frequency_error=-3e-5)
+    base = rate_table.oscillating_base_values(fx, (90.0, 0.0, 0.0), "vertical", 1.0, 2.0)
+    true = rate_table.true_table(base, errors)
+    assert true["table_osc_amplitude"] == pytest.approx(1.0 + 2e-5, rel=1e-12)
+    assert true["table_osc_frequency"] == pytest.approx(2.0 * (1 - 3e-5), rel=1e-12)
+    assert true["axis_start"] == base["axis_start"]
+    base = rate_table.base_values(fx, (90.0, 0.0), "vertical", 2.0)
+    assert rate_table.true_table(base, errors)["table_rate"] == pytest.approx(2.0 * (1 + 1e-5),
+                                                                              rel=1e-12)

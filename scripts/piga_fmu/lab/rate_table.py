@@ -109,6 +109,23 @@ def lab_inputs(fx, mount, axis, rate):
     return dict(a_x0=a[0], a_y0=a[1], a_z0=a[2], omega_x0=w[0], omega_y0=w[1], omega_z0=w[2])
 
 
+# The table's rate errors (plan fixture.errors, relative): the true rate, oscillation
+# amplitude and frequency are the commanded ones times 1 + e. BaseMotion gets the true ones;
+# the lab's kinematics keep the commanded ones (it does not know the errors).
+TABLE_ERRORS = {"rate_error": "table_rate", "osc_amplitude_error": "table_osc_amplitude",
+                "osc_frequency_error": "table_osc_frequency"}
+
+
+def true_table(base, errors):
+    """BaseMotion's parameters of the true table: base (the commanded one) with each rate
+    error applied; the start angle stays the commanded one."""
+    out = dict(base)
+    for key, name in TABLE_ERRORS.items():
+        if name in out:
+            out[name] = out[name] * (1.0 + errors[key])
+    return out
+
+
 def base_values(fx, mount, axis, rate, ramp_time=None):
     """BaseMotion's rate table (profile 6) about the vertical or the East axis, with the
     plan's axis tilts; mount (yaw, pitch[, roll]) in degrees; ramp_time the plan's unless
@@ -187,7 +204,8 @@ def run_dwell(instances, fx, sim, piga_values, mount, axis, rate, seed, counts_p
     """One table run (instances: the centrifuge's pair reset between runs): spin-up, settle,
     the dwell read at every step; its harmonic reading and the run's length."""
     hold = fx["ramp_time"] + fx["settle"]
-    times, counts, end = read_counts(instances, base_values(fx, mount, axis, rate),
+    times, counts, end = read_counts(instances, true_table(base_values(fx, mount, axis, rate),
+                                                          fx["errors"]),
                                      piga_values, seed, sim, hold + fx["dwell"])
     keep = times >= hold - 1e-9
     return (harmonics_from_counts(times[keep], counts[keep], counts_per_rev), end,
@@ -421,7 +439,8 @@ def run_test(plan):
                 level = math.copysign(1.0, mount[0]) if axis == "east" else 0.0
                 rows.append(regressor_inputs(x, level))
                 changes.append({k: L @ d for k, d in angle_changes(
-                    base_values(fx, mount, axis, rate), t, counts, model, cpr).items()})
+                    base_values(fx, mount, axis, rate), t, counts, model, cpr,
+                    fx["errors"]).items()})
                 axes.append(axis)
                 rows_out.append(dict(experiment=name, mount=mount, axis=axis, rate=rate,
                                      harmonics=h.tolist(), sigma=sd.tolist()))
@@ -542,8 +561,8 @@ def oscillating_lab_inputs(base, t):
 
 def run_oscillating_dwell(instances, fx, sim, piga_values, base, seed):
     """One run: settle, then the dwell's times and counts read at every step."""
-    times, counts, end = read_counts(instances, base, piga_values, seed, sim,
-                                     fx["settle"] + fx["oscillation_dwell"])
+    times, counts, end = read_counts(instances, true_table(base, fx["errors"]), piga_values,
+                                     seed, sim, fx["settle"] + fx["oscillation_dwell"])
     keep = times >= fx["settle"] - 1e-9
     return times[keep], counts[keep], end
 
@@ -616,7 +635,7 @@ def run_oscillating(instances, name, fx, sim, piga_values, seed, cpr, response=N
         seed += 1
         simulated += t_run
         dwells.append((t, counts, oscillating_lab_inputs(base, t)))
-        changes.append(angle_changes(base, t, counts, model, cpr))
+        changes.append(angle_changes(base, t, counts, model, cpr, fx["errors"]))
         axes.append(axis)
         rows.append(dict(experiment=name, mount=mount, axis=axis, amplitude=amplitude,
                          frequency=frequency))
@@ -730,7 +749,7 @@ def run_quadratic(instances, fx, sim, piga_values, seed, cpr, response=None):
         seed += 1
         simulated += t_run
         dwells.append((t, counts, dict(quadratic_lab_inputs(base, t), params=params)))
-        changes.append(angle_changes(base, t, counts, params, cpr))
+        changes.append(angle_changes(base, t, counts, params, cpr, fx["errors"]))
         rows.append(dict(experiment=QUADRATIC, mount=(0.0, 0.0, roll), axis="vertical",
                          rate=rate, alpha_start=float(a0)))
     fitted, rms, shifts = fit_integrated(dwells, OSCILLATING[QUADRATIC], cpr,
@@ -747,6 +766,12 @@ def check(plan):
     for key in ("dwell", "ramp_time"):
         if not fx[key] > 0:
             raise UserError(f"fixture.{key} = {fx[key]} must be positive")
+    for key in TABLE_ERRORS:
+        e = fx["errors"][key]
+        if isinstance(e, bool) or not isinstance(e, (int, float)) or not abs(e) <= 1e-3:
+            raise UserError(f"fixture.errors.{key} = {e} must be a relative error within "
+                            "+-1e-3 (the true rate is the commanded one times 1 + e; the "
+                            "budget is linear in it)")
     if not 0 < sim["step"] <= 0.05:
         raise UserError(f"simulation.step = {sim['step']} s must be in (0, 0.05]")
     if sim["fmi"] not in ("2.0", "3.0"):
@@ -912,8 +937,9 @@ def run(args):
 
 # --- the error budget ---------------------------------------------------------------------------
 def table_motion(p, t):
-    """The commanded table angle, rate and angular acceleration at the times t (after the
-    ramp): a constant rate or the oscillation (A/W)(1 - cos W t)."""
+    """The table angle, rate and angular acceleration of BaseMotion's parameters p (the
+    commanded ones, or the true ones with a rate error) at the times t (after the ramp): a
+    constant rate or the oscillation (A/W)(1 - cos W t)."""
     A = p["table_osc_amplitude"]
     if A != 0.0:
         om = 2 * math.pi * p["table_osc_frequency"]
@@ -923,54 +949,90 @@ def table_motion(p, t):
     return p["axis_start"] + W * (t - 0.5 * T), np.full_like(t, W), np.zeros_like(t)
 
 
-def source_rates(base, t, alpha, params):
+# a rate error the plan sets to 0 still gets its budget row, at this reference value
+REFERENCE_ERROR = 1e-6
+
+
+def budget_error(errors, key):
+    """The relative rate error a budget row is propagated at: the plan's, or the reference
+    where the plan has 0 (the row is then the error's sensitivity)."""
+    return errors[key] if errors[key] != 0.0 else REFERENCE_ERROR
+
+
+def source_rates(base, t, alpha, params, errors):
     """Each fixture error source's change of alpha_dot at the times t of a dwell: the
     quasi-static balance of the corrected model (params, at the held beta and the counted
     alpha) at the inputs with the source against those without. The axis tilts at the
     plan's values ("tilt_x", "tilt_z"; the tilt turns the head frame, so gravity and the
-    Earth rate reach the case in other directions), and the Earth rate ("earth": what a
-    fit without it would leave in the data)."""
+    Earth rate reach the case in other directions), the Earth rate ("earth": what a fit
+    without it would leave in the data), and the table's rate errors (TABLE_ERRORS, on the
+    dwells they act on: the true table's angle, rate and angular acceleration against the
+    commanded ones)."""
     from .. import fixtures
     p = fixtures.parameters(**base)
     M = fixtures.mounting(p)
     u = M.T @ np.array([0.0, 1.0, 0.0])
-    theta, rate, accel = table_motion(p, t)
-    c, s = np.cos(theta), np.sin(theta)
-
-    def in_case(tilt_x, tilt_z, v_lab):     # C^T v with C = F R_y(theta) M, F tilted
-        q = dict(p, axis_tilt_x=tilt_x, axis_tilt_z=tilt_z, table_rate=0.0,
-                 table_osc_amplitude=0.0, axis_start=0.0)
-        v = (fixtures.pose(q, 0.0)[0] @ M.T).T @ v_lab
-        return M.T @ np.array([c * v[0] - s * v[2], np.full_like(c, v[1]), s * v[0] + c * v[2]])
-
     we_lab, g_lab = fixtures.earth_rate(p), np.array([0.0, 0.0, G])
     beta = em.held_beta(params)
+    heads = {}
 
-    def alpha_dot(tilt_x, tilt_z, earth=1.0):
-        we = earth * in_case(tilt_x, tilt_z, we_lab)
-        v = np.vstack([in_case(tilt_x, tilt_z, g_lab), rate * u[:, None] + we,
+    def head(tilt_x, tilt_z):               # F^T: the lab to the tilted head frame
+        if (tilt_x, tilt_z) not in heads:
+            q = dict(p, axis_tilt_x=tilt_x, axis_tilt_z=tilt_z, table_rate=0.0,
+                     table_osc_amplitude=0.0, axis_start=0.0)
+            heads[tilt_x, tilt_z] = (fixtures.pose(q, 0.0)[0] @ M.T).T
+        return heads[tilt_x, tilt_z]
+
+    def alpha_dot(tilt_x, tilt_z, earth=1.0, table=p):
+        theta, rate, accel = table_motion(table, t)
+        c, s = np.cos(theta), np.sin(theta)
+
+        def in_case(v_lab):                 # C^T v with C = F R_y(theta) M, F tilted
+            v = head(tilt_x, tilt_z) @ v_lab
+            return M.T @ np.array([c * v[0] - s * v[2], np.full_like(c, v[1]),
+                                   s * v[0] + c * v[2]])
+        we = earth * in_case(we_lab)
+        v = np.vstack([in_case(g_lab), rate * u[:, None] + we,
                        accel * u[:, None] - rate * np.cross(u[:, None], we, axis=0)])
         return em.quasi_static_alpha_dot(params, tuple(v) + (0.0,), alpha, beta)
 
     nominal = alpha_dot(0.0, 0.0)
-    return {"tilt_x": alpha_dot(p["axis_tilt_x"], 0.0) - nominal,
-            "tilt_z": alpha_dot(0.0, p["axis_tilt_z"]) - nominal,
-            "earth": nominal - alpha_dot(0.0, 0.0, earth=0.0)}
+    out = {"tilt_x": alpha_dot(p["axis_tilt_x"], 0.0) - nominal,
+           "tilt_z": alpha_dot(0.0, p["axis_tilt_z"]) - nominal,
+           "earth": nominal - alpha_dot(0.0, 0.0, earth=0.0)}
+    oscillating = p["table_osc_amplitude"] != 0.0
+    for key, name in TABLE_ERRORS.items():
+        if (name == "table_rate") == oscillating or p[name] == 0.0:
+            continue                        # not an error of this dwell's motion
+        e = budget_error(errors, key)
+        out[key] = alpha_dot(0.0, 0.0, table=dict(p, **{name: p[name] * (1.0 + e)})) - nominal
+    return out
 
 
-def angle_changes(base, t, counts, params, cpr):
+def angle_changes(base, t, counts, params, cpr, errors):
     """source_rates integrated along the dwell: the counted angle's change [rad]."""
     from scipy.integrate import cumulative_simpson
-    rates = source_rates(base, t, counts * (2 * math.pi / cpr), params)
+    rates = source_rates(base, t, counts * (2 * math.pi / cpr), params, errors)
     return {k: cumulative_simpson(v, x=t, initial=0.0) for k, v in rates.items()}
+
+
+TABLE_ERROR_NAMES = {"rate_error": "table rate error",
+                     "osc_amplitude_error": "oscillation amplitude error",
+                     "osc_frequency_error": "oscillation frequency error"}
 
 
 def budget_label(source, axis, fx):
     """The budget's row for a source on a dwell about `axis`: on the vertical axis the two
     tilt components, on the horizontal East axis its heading (about x_H, up) and its level
-    (about z_H) error."""
+    (about z_H) error; a table rate error on either axis."""
     if source == "earth":
         return "Earth rate if not modelled"
+    if source in TABLE_ERRORS:
+        value = fx["errors"][source]
+        if value == 0.0:
+            return (f"{TABLE_ERROR_NAMES[source]} {REFERENCE_ERROR:g} (relative; the plan "
+                    "has 0)")
+        return f"{TABLE_ERROR_NAMES[source]} {value:g} (relative)"
     component = source[-1]
     value = fx["axis_tilt_arcsec"][component]
     if axis == "vertical":
@@ -1010,7 +1072,7 @@ def budget_lines(result):
     lines = ["", "Error budget: each fixture error source's shift of each coefficient through "
              "its fit's estimator (the corrected model's alpha_dot with and without the "
              "source, along every dwell), relative to the corrected coefficient; the counting "
-             "row is the fit's 1 sigma. BaseMotion's table has no rate or amplitude error.", "",
+             "row is the fit's 1 sigma. The table's rate errors are relative.", "",
              "| source | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for source, row in budget.items():
         lines.append(f"| {source} | " + " | ".join(

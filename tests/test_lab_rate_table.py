@@ -350,11 +350,14 @@ def test_the_error_budget_is_what_a_rerun_with_the_rate_error_changed_gives(
     """The budget's entry for a table rate error the lab does not know (BaseMotion turns at
     the commanded rate, or oscillates at the commanded frequency, times 1 + e; the lab's
     kinematics are the commanded ones), propagated through the fit's estimator, against a
-    direct rerun with the error 1 + 30 times the plan's (the same seeds): the change is 30
-    times the entry within 3 sqrt(2) sigma per harmonic (the two runs count differently)
-    and within 5 % of its norm. On the scale factor the rate error enters Delta_x w_x one
-    to one (Delta_x = -1: the counted angle is against the turning case), so the entry is
-    the rate error itself within 1 %."""
+    direct rerun with the error raised by 30 times the entry's (the plan's, or the reference
+    1e-6 where the plan has 0; the same seeds): the change is 30 times the entry within
+    3 sqrt(2) sigma per harmonic (the two runs count differently) and within 2 % of its norm
+    (measured 0.26 % for Delta_x, 0.13 % for dDelta_x). On the scale factor the rate error
+    enters Delta_x w_x one to one (Delta_x = -1: the counted angle is against the turning
+    case), so the entry is the rate error itself within 1 %; the frequency error's phase
+    drift W e t moves dDelta_x by Delta_x e t, t the dwell's mid time (6 s: 2.4e-2 of the
+    printed value per 1e-6)."""
     import numpy as np
     plan = plans.load("rate-table")
     e = plan["fixture"]["errors"][key] or rate_table.REFERENCE_ERROR
@@ -368,7 +371,7 @@ def test_the_error_budget_is_what_a_rerun_with_the_rate_error_changed_gives(
     change = np.array(rerun[name]["identified"]) - np.array(c["identified"])
     assert np.all(np.abs(change - predicted) <= 3 * np.sqrt(2) * np.array(c["sigma"])), (
         change, predicted, c["sigma"])
-    assert np.linalg.norm(change - predicted) <= 0.05 * np.linalg.norm(predicted), (
+    assert np.linalg.norm(change - predicted) <= 0.02 * np.linalg.norm(predicted), (
         change, predicted)
     if key == "rate_error":
         assert c["budget"][source]["relative"] == pytest.approx(e, rel=0.01), c["budget"]

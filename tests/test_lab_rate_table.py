@@ -375,6 +375,10 @@ def test_the_error_budget_is_what_a_rerun_with_the_rate_error_changed_gives(
         change, predicted)
     if key == "rate_error":
         assert c["budget"][source]["relative"] == pytest.approx(e, rel=0.01), c["budget"]
+    else:
+        fx = plan["fixture"]
+        mid = fx["settle"] + fx["oscillation_dwell"] / 2
+        assert c["budget"][source]["shift"][0] == pytest.approx(-e * mid, rel=0.02), c
 
 
 def test_the_table_rate_errors_are_checked():

@@ -1089,7 +1089,7 @@ def plot_budget(result, path):
     names = [c["name"] for c in result["comparisons"]]
     x = np.arange(len(names))
     width = 0.8 / len(budget)
-    fig, ax = plt.subplots(figsize=(8, 3.8))
+    fig, ax = plt.subplots(figsize=(8, 4.8))
     for j, (source, row) in enumerate(budget.items()):
         ax.bar(x - 0.4 + (j + 0.5) * width, [max(row.get(n, 0.0), 1e-14) for n in names],
                width, label=source)
@@ -1098,7 +1098,8 @@ def plot_budget(result, path):
     ax.set_ylim(1e-10, 1e-1)
     ax.set_ylabel("shift relative to the corrected coefficient")
     ax.set_title("rate table: error budget per source")
-    ax.legend(fontsize=6)
+    # below the axes: nine sources would hide the bars
+    ax.legend(fontsize=6, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.22))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

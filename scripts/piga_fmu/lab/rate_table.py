@@ -179,24 +179,9 @@ def harmonics_from_counts(t, counts, counts_per_rev):
 def read_counts(instances, base, piga_values, seed, sim, duration):
     """One run of the pair from rest for `duration` s: PIGA's encoder count read at every
     communication step, as the lab's counter latches it. (times, counts, the run's end)."""
-    from ..driver import INPUTS
-    bm, pg = instances.pair
     h = sim["step"]
-    n = int(math.ceil(duration / h))
-    times = np.arange(n + 1) * h
-    counts = np.empty(n + 1, dtype=np.int64)
-    instances.start(base, dict(piga_values, noise_seed=seed), sim["rtol"])
-    b, s = instances.base, instances.piga
-    out_vr, in_vr = [bm.vr[v] for v in INPUTS], [pg.vr[v] for v in INPUTS]
-    pulses_vr = [pg.vr["pulses"]]
-    for k in range(n + 1):
-        s.setReal(in_vr, b.getReal(out_vr))
-        counts[k] = s.getInteger(pulses_vr)[0]
-        if k < n:
-            b.doStep(times[k], h)
-            s.doStep(times[k], h)
-    s.terminate()
-    b.terminate()
+    times, counts, _ = instances.read(base, dict(piga_values, noise_seed=seed), sim["rtol"],
+                                      h, int(math.ceil(duration / h)))
     return times, counts, float(times[-1])
 
 

@@ -299,6 +299,24 @@ def terms(k1_mode="estimate", arm_rate_terms=True):
 
 
 # --- the test -------------------------------------------------------------------------------------
+def run_all(one, pair, plan, piga_values, k1):
+    """Every dwell of the plan, each radius, level, mount and arm direction, by `one`
+    (run_one or run_sync_one) on one pair of instances, each with its own noise seed."""
+    fx, runs, seed = plan["fixture"], [], int(plan["seeds"]["noise"])
+    instances = Instances(pair)
+    try:
+        for radius in fx["arm_radii"]:
+            for level in fx["levels_g"]:
+                for mount in fx["mounts"]:
+                    for direction in fx["directions"]:
+                        runs.append(one(instances, plan, piga_values, k1, level, mount,
+                                        direction, radius, seed))
+                        seed += 1
+    finally:
+        instances.close()
+    return runs
+
+
 def run_test(plan, pair=None):
     """Run the plan's centrifuge test, fit, compare with the truth: a LabResult."""
     from . import cosim
@@ -316,18 +334,7 @@ def run_test(plan, pair=None):
     fx = plan["fixture"]
     if fx["platform"] == "synchronous":
         return run_synchronous(plan, pair, preset, piga_values, params, k1, started)
-    runs, seed = [], int(plan["seeds"]["noise"])
-    instances = Instances(pair)
-    try:
-        for radius in fx["arm_radii"]:
-            for level in fx["levels_g"]:
-                for mount in fx["mounts"]:
-                    for direction in fx["directions"]:
-                        runs.append(run_one(instances, plan, piga_values, k1, level, mount,
-                                            direction, radius, seed))
-                        seed += 1
-    finally:
-        instances.close()
+    runs = run_all(run_one, pair, plan, piga_values, k1)
     data = {key: np.array([getattr(r, key) for r in runs]) for key in
             ("a_i", "arm_rate", "radius", "rate", "sigma", "revolutions", "window", "earth_i",
              "simulated")}
@@ -695,18 +702,7 @@ def sync_fit(plan, runs, params, cpr, loop_response=True):
 def run_synchronous(plan, pair, preset, piga_values, params, k1, started):
     from .fit import project_blocks
     fx = plan["fixture"]
-    runs, seed = [], int(plan["seeds"]["noise"])
-    instances = Instances(pair)
-    try:
-        for radius in fx["arm_radii"]:
-            for level in fx["levels_g"]:
-                for mount in fx["mounts"]:
-                    for direction in fx["directions"]:
-                        runs.append(run_sync_one(instances, plan, piga_values, k1, level,
-                                                 mount, direction, radius, seed))
-                        seed += 1
-    finally:
-        instances.close()
+    runs = run_all(run_sync_one, pair, plan, piga_values, k1)
     cpr = int(piga_values.get("counts_per_rev", 65536))
     terms, blocks, result, coefficients = sync_fit(plan, runs, params, cpr)
     names, truth = result.names, coeffs.taylor_coefficients(params)

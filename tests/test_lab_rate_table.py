@@ -248,14 +248,18 @@ def test_the_level_error_is_what_the_two_way_mounting_removes():
     assert k0["relative_error"] == pytest.approx(predicted, rel=0.1), (k0, predicted)
 
 
-def test_a_user_error_is_one_line_exit_2(tmp_path):
+@pytest.mark.parametrize("content, message", [
+    ('{"experiments": ["tumble"]}', "experiments"),
+    ('{"fixture": {"errors": {"rate_error": 0.5}}}', "fixture.errors.rate_error"),
+])
+def test_a_user_error_is_one_line_exit_2(tmp_path, content, message):
     plan = tmp_path / "plan.json"
-    plan.write_text('{"experiments": ["tumble"]}')
+    plan.write_text(content)
     r = subprocess.run([sys.executable, "-m", "piga_fmu", "lab", "rate-table", "--plan",
                         str(plan), "--out", str(tmp_path / "out")],
                        capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2 and r.stdout == ""
-    assert r.stderr.count("\n") == 1 and "experiments" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1 and message in r.stderr, r.stderr
     assert not (tmp_path / "out").exists()
 
 
@@ -388,17 +392,6 @@ def test_the_table_rate_errors_are_checked():
         with pytest.raises(rate_table.UserError,
                            match="fixture.errors.osc_frequency_error .* within"):
             rate_table.check(plan)
-
-
-def test_a_bad_rate_error_is_one_line_exit_2(tmp_path):
-    plan = tmp_path / "plan.json"
-    plan.write_text('{"fixture": {"errors": {"rate_error": 0.5}}}')
-    r = subprocess.run([sys.executable, "-m", "piga_fmu", "lab", "rate-table", "--plan",
-                        str(plan), "--out", str(tmp_path / "out")],
-                       capture_output=True, text=True, cwd=tmp_path)
-    assert r.returncode == 2 and r.stdout == ""
-    assert r.stderr.count("\n") == 1 and "fixture.errors.rate_error" in r.stderr, r.stderr
-    assert not (tmp_path / "out").exists()
 
 
 def test_the_true_table_is_the_commanded_one_times_1_plus_e():

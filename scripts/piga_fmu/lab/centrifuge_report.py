@@ -17,6 +17,16 @@ def _pyplot():
     return plt
 
 
+def _groups(d, mounts, markers):
+    """The dwells of each mount and arm direction that has any: (selection, marker, colour,
+    legend label), one marker per mount, one colour per direction."""
+    for mount, marker in zip(mounts, markers):
+        for direction, colour in ((1, "C0"), (-1, "C1")):
+            sel = np.array([m == mount for m in d["mount"]]) & (np.sign(d["w"]) == direction)
+            if np.any(sel):
+                yield sel, marker, colour, f"{mount}, arm {'+' if direction > 0 else '-'}"
+
+
 def _save(fig, out, name, names):
     """Lay out, write and close one figure; its file name goes into `names`."""
     plt = _pyplot()
@@ -31,13 +41,9 @@ def _plots(result, out):
     d = result.data
     names = []
     fig, ax = plt.subplots(figsize=(7, 3.5))
-    for mount, marker in (("inward", "o"), ("outward", "s")):
-        for direction, colour in ((1, "C0"), (-1, "C1")):
-            sel = np.array([m == mount for m in d["mount"]]) & (np.sign(d["w"]) == direction)
-            if np.any(sel):
-                ax.errorbar(d["a_i"][sel], d["residual"][sel] * 1e6, d["sigma"][sel] * 1e6,
-                            fmt=marker, color=colour, ms=4,
-                            label=f"{mount}, arm {'+' if direction > 0 else '-'}")
+    for sel, marker, colour, label in _groups(d, ("inward", "outward"), "os"):
+        ax.errorbar(d["a_i"][sel], d["residual"][sel] * 1e6, d["sigma"][sel] * 1e6,
+                    fmt=marker, color=colour, ms=4, label=label)
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("input-axis load a_i [g]")
     ax.set_ylabel("residual [urad/s]")
@@ -85,12 +91,9 @@ def _sync_plots(result, out):
     d = result.data
     names = []
     fig, ax = plt.subplots(figsize=(7, 3.5))
-    for mount, marker in zip(sorted(set(d["mount"])), "osv^"):
-        for direction, colour in ((1, "C0"), (-1, "C1")):
-            sel = np.array([m == mount for m in d["mount"]]) & (np.sign(d["w"]) == direction)
-            if np.any(sel):
-                ax.plot(d["level"][sel], d["residual_rms"][sel], marker, color=colour, ms=4,
-                        label=f"{mount}, arm {'+' if direction > 0 else '-'}")
+    for sel, marker, colour, label in _groups(d, sorted(set(d["mount"])), "osv^"):
+        ax.plot(d["level"][sel], d["residual_rms"][sel], marker, color=colour, ms=4,
+                label=label)
     ax.axhline(12 ** -0.5, color="k", lw=0.5, ls="--", label="one count's quantisation")
     ax.set_xlabel("centripetal load [g]")
     ax.set_ylabel("rms residual [counts]")

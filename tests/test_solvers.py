@@ -130,12 +130,12 @@ def events(fmu, log, inputs, t_end, params=None, rtol=1e-8):
 
 def test_a_master_without_derivatives_gets_the_one_step_method(fmu, log):
     """Servo on, auto: inputs that jump at every communication step move the integration to
-    ARKODE's ERK after two such steps (BDF would restart at order 1 each step), and the
-    result is still the hold's exact solution: alpha(10 s) within 1e-9 rad of the held
-    inputs at rtol 1e-12 with BDF (measured 8.1e-11), with the held regime's step controller
-    (ARKODE's I controller) as with the fixed `arkode_erk` and its default PI (6.9e-11)."""
+    the one-step exponential integrator exprb43 after two such steps (BDF would restart at
+    order 1 each step), and the result is still the hold's exact solution: alpha(10 s) within
+    1e-9 rad of the held inputs at rtol 1e-12 with BDF, as with the fixed `arkode_erk`, which
+    stays ARKODE's ERKStep."""
     alpha_auto, switches = events(fmu, log, held_sine, 10.0)
-    assert len(switches) == 1 and "ARKODE ERKStep from t = 0.002 " in switches[0], switches
+    assert len(switches) == 1 and "exprb43 from t = 0.002 " in switches[0], switches
     alpha_erk, _ = events(fmu, log, held_sine, 10.0, params=dict(solver=2))
     reference = simulate(fmu, 10.0, 1e-3, params=dict(solver=1), inputs=held_sine,
                          rtol=1e-12, outputs=("alpha",))["alpha"]
@@ -149,7 +149,7 @@ def test_smooth_inputs_bring_bdf_back(fmu, log):
         return held_sine(t) if t < 0.5 else held_sine(0.5)
     _, switches = events(fmu, log, inputs, 1.0)
     assert len(switches) == 2, switches
-    assert "ARKODE ERKStep" in switches[0]
+    assert "exprb43 from t = 0.002 " in switches[0]
     assert "CVODE from t = 0.50" in switches[1] and "smooth again" in switches[1], switches
 
 

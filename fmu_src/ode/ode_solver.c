@@ -8,6 +8,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "dq_jacobian.h"
+#include "exprb43.h"
 #include "ode_solver.h"
 #include "small_dense.h"
 #include "small_vector.h"
@@ -47,6 +48,16 @@ struct OdeSolver {
     int warming_up;             /* the right-hand side is y' = 0 (warm_up) */
     int held;                   /* ERK's controller is the held regime's (ode_solver_set_held) */
     int integrated;             /* the last ode_solver_advance called CVode or ERKStepEvolve */
+    /* the held regime's exponential integrator (exprb43.h), in place of ERKStep from a
+     * restart in the held regime on (ode_solver_reinit) */
+    int exp;
+    double exp_rtol;            /* sets the Jacobian's increments */
+    double exp_t, exp_h, exp_last;  /* the current time, the next and the last step size */
+    double exp_y[SMALL_VECTOR_N];  /* the current state */
+    double exp_t0, exp_y0[SMALL_VECTOR_N], exp_f0[SMALL_VECTOR_N];  /* the last step's start */
+    double exp_f1[SMALL_VECTOR_N];  /* f at its end, for the interpolant: */
+    int exp_f1_valid;
+    long exp_steps, exp_rhs, exp_jacs;
     OdeSolverStats before_reinit;  /* CVODE's counters restart at every CVodeReInit */
 };
 
@@ -240,7 +251,7 @@ OdeMethod ode_solver_method(const OdeSolver *s)
 
 const char *ode_solver_method_name(const OdeSolver *s)
 {
-    return s->method == ODE_ERK ? "ARKODE ERKStep" : "CVODE";
+    return s->method != ODE_ERK ? "CVODE" : s->held ? "exprb43" : "ARKODE ERKStep";
 }
 
 int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
@@ -250,6 +261,15 @@ int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
     s->pending = 0;
     ode_solver_stats(s, &s->before_reinit);
     s->reinits++;
+    s->exp = s->held && s->method == ODE_ERK;
+    if (s->exp) {  /* a one-step method: the state and the first step to try are all it keeps */
+        memcpy(s->exp_y, x0, sizeof s->exp_y);
+        s->exp_t = s->exp_t0 = t0;  /* no step yet: no interpolant */
+        s->exp_h = h_first > 0.0 ? h_first : 0.0;
+        s->exp_last = 0.0;
+        s->exp_f1_valid = 0;
+        return CV_SUCCESS;
+    }
     if (s->method != ODE_ERK)
         return CVodeReInit(s->cvode, t0, s->y);
     /* A one-step method loses no history: its restart costs one evaluation of f, and the
@@ -262,19 +282,10 @@ int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
     return ERKStepReset(s->erk, t0, s->y);
 }
 
-int ode_solver_set_held(OdeSolver *s, int held)
+void ode_solver_set_held(OdeSolver *s, int held, double rtol)
 {
-    held = held != 0;
-    if (held == s->held)
-        return 0;
-    /* (PI with its default parameters is ERKStep's own choice: k1 0.8, k2 0.31, embedding
-     * order; safety and bias stay ERKStep's) */
-    const int flag = ERKStepSetAdaptivityMethod(s->erk, held ? ARK_ADAPT_I : ARK_ADAPT_PI, 1, 0,
-                                                NULL);
-    if (flag != ARK_SUCCESS)
-        return flag;
-    s->held = held;
-    return 0;
+    s->held = held != 0;
+    s->exp_rtol = rtol;
 }
 
 /* The root functions at (t, y) into g; 0, or -1 if they cannot be evaluated. */
@@ -285,8 +296,12 @@ static int eval_roots(OdeSolver *s, double t, const double *y, double *g)
     return s->roots(t, y, g, s->user) == 0 ? 0 : -1;
 }
 
+static int exp_dky(OdeSolver *s, double t, double *out);
+
 static int get_dky(OdeSolver *s, double t, N_Vector out)
 {
+    if (s->exp)
+        return exp_dky(s, t, small_vector_data(out));
     return s->method == ODE_ERK ? ERKStepGetDky(s->erk, t, 0, out)
                                    : CVodeGetDky(s->cvode, t, 0, out);
 }
@@ -341,6 +356,132 @@ static int all_finite(const double *v)
     return zeros == 0.0;
 }
 
+static int current_time(const OdeSolver *s, sunrealtype *tn)
+{
+    if (s->exp) {
+        *tn = s->exp_t;
+        return CV_SUCCESS;
+    }
+    return s->method == ODE_ERK ? ERKStepGetCurrentTime(s->erk, tn)
+                                : CVodeGetCurrentTime(s->cvode, tn);
+}
+
+/* --- the held regime's exprb43 (exprb43.h) ----------------------------------------------- */
+
+/* the I controller (safety 0.9, exponent 1/5: fewer steps tried than with 1/4 in the
+ * standalone measurement, docs/performance.md) */
+#define EXP_SAFETY 0.9
+#define EXP_EXPONENT 0.2
+#define EXP_MAX_FAILS 10  /* error test failures in one step */
+/* Per communication step: a step costs about 4 ERKStep steps (the phi functions), so about the
+ * work of ERKStep's MAX_INTERNAL_STEPS */
+#define EXP_MAX_STEPS 25000
+
+static int exp_rhs(double t, const double *y, double *f, void *data)
+{
+    OdeSolver *s = data;
+    s->exp_rhs++;
+    return call_rhs(s, t, y, f);
+}
+
+static double exp_factor(double err)
+{
+    return err > 0.0 ? fmin(5.0, fmax(0.2, EXP_SAFETY * pow(err, -EXP_EXPONENT))) : 5.0;
+}
+
+/* One accepted step towards t_out, ending there if the next step reaches it: CV_SUCCESS,
+ * CV_TSTOP_RETURN at t_out, or a flag < 0 (nothing changed). The state goes to s->y too. */
+static int exp_step(OdeSolver *s, double t_out)
+{
+    const double t = s->exp_t, remaining = t_out - t;
+    double *y = s->exp_y, ewt[SMALL_VECTOR_N], f0[SMALL_VECTOR_N];
+    ExprbMatrix J;
+    if (!(remaining > 0.0))
+        return CV_TOO_CLOSE;
+    if (s->weights(y, ewt, s->user) != 0)
+        return CV_ILL_INPUT;
+    if (exp_rhs(t, y, f0, s) != 0 || !all_finite(f0))
+        return CV_RHSFUNC_FAIL;
+    /* forward differences, every step: the held input moves the Jacobian (central ones took
+     * as many steps for 10 more evaluations) */
+    for (int j = 0; j < SMALL_VECTOR_N; j++) {
+        double yp[SMALL_VECTOR_N], fp[SMALL_VECTOR_N];
+        memcpy(yp, y, sizeof yp);
+        const double inc = 1.5e-8 * fmax(fabs(y[j]), 1.0 / (s->exp_rtol * ewt[j]));
+        yp[j] += inc;
+        if (!(inc > 0.0) || exp_rhs(t, yp, fp, s) != 0)
+            return CV_RHSFUNC_FAIL;
+        for (int i = 0; i < SMALL_VECTOR_N; i++)
+            J[i][j] = (fp[i] - f0[i]) / inc;
+    }
+    /* f_t by one more forward difference (the inputs' ramps inside a step; 0 under a hold) */
+    double ft[SMALL_VECTOR_N];
+    {
+        double f_later[SMALL_VECTOR_N];
+        const double dt = 1.5e-8 * fmax(fabs(t), remaining);
+        if (exp_rhs(t + dt, y, f_later, s) != 0)
+            return CV_RHSFUNC_FAIL;
+        for (int i = 0; i < SMALL_VECTOR_N; i++)
+            ft[i] = (f_later[i] - f0[i]) / dt;
+    }
+    s->exp_jacs++;
+    double h = s->exp_h > 0.0 ? s->exp_h : remaining;
+    for (int fails = 0;; fails++) {
+        const int last = h >= remaining * (1.0 - 1e-10);
+        const double hh = last ? remaining : h;
+        double y_new[SMALL_VECTOR_N], err = HUGE_VAL;
+        const int flag = exprb43_try(exp_rhs, s, t, hh, y, f0, J, ft, ewt, y_new, &err);
+        if (flag < 0)
+            return CV_RHSFUNC_FAIL;
+        const int usable = flag == 0 && isfinite(err) && all_finite(y_new);
+        if (usable && err <= 1.0) {
+            const double fac = exp_factor(err);
+            s->exp_t0 = t;
+            memcpy(s->exp_y0, y, sizeof s->exp_y0);
+            memcpy(s->exp_f0, f0, sizeof s->exp_f0);
+            s->exp_f1_valid = 0;
+            memcpy(y, y_new, sizeof y_new);
+            memcpy(small_vector_data(s->y), y_new, sizeof y_new);
+            s->exp_t = last ? t_out : t + hh;
+            s->exp_last = hh;
+            /* a step the stop time shortened keeps the proposal it did not use up */
+            s->exp_h = last && fac >= 1.0 ? fmax(h, hh * fac) : hh * fac;
+            s->exp_steps++;
+            return last ? CV_TSTOP_RETURN : CV_SUCCESS;
+        }
+        if (fails + 1 >= EXP_MAX_FAILS)
+            return CV_ERR_FAILURE;
+        h = hh * (usable ? exp_factor(err) : 0.25);
+        if (!(t + h > t))
+            return CV_ERR_FAILURE;
+    }
+}
+
+/* The state at t in the last step, by the cubic Hermite interpolant of its ends (f at its
+ * end computed once, only where a loss is located: rare). */
+static int exp_dky(OdeSolver *s, double t, double *out)
+{
+    if (t == s->exp_t) {
+        memcpy(out, s->exp_y, sizeof s->exp_y);
+        return CV_SUCCESS;
+    }
+    const double h = s->exp_t - s->exp_t0;
+    if (!(h > 0.0) || !(t >= s->exp_t0 && t <= s->exp_t))
+        return CV_ILL_INPUT;
+    if (!s->exp_f1_valid) {
+        if (exp_rhs(s->exp_t, s->exp_y, s->exp_f1, s) != 0)
+            return CV_RHSFUNC_FAIL;
+        s->exp_f1_valid = 1;
+    }
+    const double u = (t - s->exp_t0) / h, v = 1.0 - u;
+    const double c_y0 = (1.0 + 2.0 * u) * v * v, c_f0 = h * u * v * v;
+    const double c_y1 = u * u * (3.0 - 2.0 * u), c_f1 = -h * u * u * v;
+    for (int i = 0; i < SMALL_VECTOR_N; i++)
+        out[i] = c_y0 * s->exp_y0[i] + c_f0 * s->exp_f0[i] + c_y1 * s->exp_y[i]
+               + c_f1 * s->exp_f1[i];
+    return CV_SUCCESS;
+}
+
 int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
                       double *t_reached)
 {
@@ -350,7 +491,9 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
      * the caller asks for the stop, so that the next step's inputs take over exactly where
      * CVODE's history ends, with no restart. */
     const int erk = s->method == ODE_ERK;
-    if (stop_at_t_out) {
+    if (s->exp) {
+        s->stop_time_set = 1;  /* (CVODE may still hold one from before) */
+    } else if (stop_at_t_out) {
         const int flag = erk ? ERKStepSetStopTime(s->erk, t_out)
                              : CVodeSetStopTime(s->cvode, t_out);
         if (flag != CV_SUCCESS)
@@ -372,8 +515,7 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
      * from the last step's interpolant. */
     int flag = CV_SUCCESS, root = 0;
     sunrealtype tn = 0.0;
-    if ((erk ? ERKStepGetCurrentTime(s->erk, &tn) : CVodeGetCurrentTime(s->cvode, &tn))
-        != CV_SUCCESS)
+    if (current_time(s, &tn) != CV_SUCCESS)
         return CV_MEM_NULL;
     if (!s->g_valid) {  /* after a restart: the functions at its start, where x is */
         if (eval_roots(s, tn, x, s->g_last) != 0)
@@ -389,13 +531,18 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
         root = 1;
     }
     for (long steps = 0; !root && tn < t_out; steps++) {
-        if (steps >= MAX_INTERNAL_STEPS) {
+        if (steps >= (s->exp ? EXP_MAX_STEPS : MAX_INTERNAL_STEPS)) {
             flag = CV_TOO_MUCH_WORK;
             break;
         }
         s->integrated = 1;
-        flag = erk ? ERKStepEvolve(s->erk, t_out, s->y, &t, ARK_ONE_STEP)
-                   : CVode(s->cvode, t_out, s->y, &t, CV_ONE_STEP);
+        if (s->exp) {
+            flag = exp_step(s, t_out);
+            t = s->exp_t;
+        } else {
+            flag = erk ? ERKStepEvolve(s->erk, t_out, s->y, &t, ARK_ONE_STEP)
+                       : CVode(s->cvode, t_out, s->y, &t, CV_ONE_STEP);
+        }
         if (flag < 0 || (flag >= 0 && s->error_reported))
             break;
         tn = t;
@@ -451,11 +598,8 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
         /* Report the last successful internal step if it is usable: finite, and not before
          * the step's start (*t_reached on entry); else leave x and *t_reached as they are. */
         sunrealtype t_cur = 0.0;
-        if ((erk ? ERKStepGetCurrentTime(s->erk, &t_cur) : CVodeGetCurrentTime(s->cvode, &t_cur))
-                == CV_SUCCESS
-            && t_cur >= *t_reached
-            && (erk ? ERKStepGetDky(s->erk, t_cur, 0, s->y) : CVodeGetDky(s->cvode, t_cur, 0, s->y))
-                == CV_SUCCESS
+        if (current_time(s, &t_cur) == CV_SUCCESS && t_cur >= *t_reached
+            && get_dky(s, t_cur, s->y) == CV_SUCCESS
             && all_finite(y)) {
             memcpy(x, y, (size_t)s->n * sizeof(double));
             *t_reached = t_cur;
@@ -471,6 +615,8 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
 
 double ode_solver_last_step(const OdeSolver *s)
 {
+    if (s->exp)
+        return s->exp_last;
     sunrealtype h = 0.0;
     const int flag = s->method == ODE_ERK ? ERKStepGetLastStep(s->erk, &h)
                                              : CVodeGetLastStep(s->cvode, &h);
@@ -479,6 +625,8 @@ double ode_solver_last_step(const OdeSolver *s)
 
 double ode_solver_next_step_size(const OdeSolver *s)
 {
+    if (s->exp)
+        return s->exp_h;
     sunrealtype h = 0.0;
     const int flag = s->method == ODE_ERK ? ERKStepGetCurrentStep(s->erk, &h)
                                              : CVodeGetCurrentStep(s->cvode, &h);
@@ -493,9 +641,7 @@ int ode_solver_integrated(const OdeSolver *s)
 int ode_solver_stepped_past(const OdeSolver *s, double t)
 {
     sunrealtype tn = 0.0;
-    const int flag = s->method == ODE_ERK ? ERKStepGetCurrentTime(s->erk, &tn)
-                                             : CVodeGetCurrentTime(s->cvode, &tn);
-    if (flag != CV_SUCCESS)
+    if (current_time(s, &tn) != CV_SUCCESS)
         return 1;
     /* a step ended at a stop time lands there up to CVODE's roundoff */
     return tn - t > 100.0 * DBL_EPSILON * fmax(fabs(t), ode_solver_next_step_size(s));
@@ -526,6 +672,13 @@ void ode_solver_stats(const OdeSolver *s, OdeSolverStats *stats)
 {
     long steps = 0, rhs = 0, jac = 0;
     *stats = s->before_reinit;
+    if (s->exp) {  /* its own counters, since creation */
+        stats->steps = s->exp_steps;
+        stats->rhs_evals = s->exp_rhs;
+        stats->jac_evals = s->exp_jacs;
+        stats->reinits = s->reinits;
+        return;
+    }
     if (s->method == ODE_ERK) {
         /* ERKStepReset keeps ERKStep's counters: only the last reset's share is new */
         long erk_steps = 0, erk_rhs = 0;

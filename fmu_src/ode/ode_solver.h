@@ -1,7 +1,8 @@
-/* The ODE layer's SUNDIALS glue: per FMU instance one CVODE BDF integrator with a dense direct
+/* The ODE layer's integrators: per FMU instance one CVODE BDF integrator with a dense direct
  * linear solver and one ARKODE explicit Runge-Kutta integrator, created once and
- * re-initialised cheaply where the state or the inputs jump. ode_step.c decides which one
- * runs and when it restarts. */
+ * re-initialised cheaply where the state or the inputs jump, and for the held regime the
+ * exponential integrator exprb43 (ode_solver_set_held). ode_step.c decides which one runs
+ * and when it restarts. */
 #ifndef ODE_SOLVER_H
 #define ODE_SOLVER_H
 
@@ -36,7 +37,7 @@ typedef enum { ODE_AUTO = 0, ODE_BDF = 1, ODE_ERK = 2 } OdeMethod;
 /* Which one the next restart and steps use (from a restart on: call ode_solver_reinit next). */
 void ode_solver_select(OdeSolver *s, OdeMethod method);
 OdeMethod ode_solver_method(const OdeSolver *s);
-/* For messages: "CVODE" or "ARKODE ERKStep". */
+/* For messages: "CVODE", "ARKODE ERKStep" or "exprb43" (ERK in the held regime). */
 const char *ode_solver_method_name(const OdeSolver *s);
 
 /* Returns NULL on allocation failure. */
@@ -58,12 +59,13 @@ int ode_solver_roots_found(OdeSolver *s, int *found);
  * reproducible), 0 the solver's own estimate. */
 int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first);
 
-/* ERK's step-size controller (from the next step on): held = 1 for inputs that jump at every
- * communication step, where every restart starts with the step before, shortened by the stop
- * time, and ARKODE's I controller, growing it back faster than ERKStep's default PI (which
- * also weighs the previous error), takes 12 % fewer evaluations (docs/performance.md); 0 for
- * the default PI. Returns 0 or an ARKODE flag. */
-int ode_solver_set_held(OdeSolver *s, int held);
+/* The held regime (from the next restart on, with ODE_ERK selected): held = 1 for inputs that
+ * jump at every communication step, which the exponential integrator exprb43 (exprb43.h)
+ * takes in place of ERKStep: each held input excites the fast closed-loop modes, which it
+ * integrates exactly through the Jacobian, where ERKStep resolves them in many steps
+ * (docs/performance.md). Its steps end at every t_out. rtol scales its difference-quotient
+ * Jacobian's increments (with the error weights). 0: ERKStep, as a fixed choice. */
+void ode_solver_set_held(OdeSolver *s, int held, double rtol);
 
 /* The size of the last step taken (0 if none). */
 double ode_solver_last_step(const OdeSolver *s);

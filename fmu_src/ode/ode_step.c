@@ -106,6 +106,7 @@ static void ode_follow_regime(Instance *inst, int jumpy)
     d->regime_steps = 0;
     d->restart = 1;
     ode_solver_select(inst->res.ode.solver, (OdeMethod)d->method);
+    ode_solver_set_held(inst->res.ode.solver, d->method == ODE_ERK, inst->rtol);
     log_event(inst, "%s: %s from t = %.17g on (the inputs %s)", inst->call,
               ode_solver_method_name(inst->res.ode.solver), inst->time,
               jumpy ? "jump at every step" : "are smooth again");
@@ -267,12 +268,14 @@ static Status ode_solver_step(Instance *inst, double t_end, double *reached)
     if (started)
         ode_follow_regime(inst, jumpy);
     if (d->restart) {
-        /* the automatic choice's ERK is the regime of inputs that jump at every step; a fixed
-         * choice, and the free gimbals' ERK, keep ERKStep's default controller */
+        /* the automatic choice's ERK is the regime of inputs that jump at every step, which
+         * exprb43 integrates; a fixed choice, and the free gimbals' ERK, keep ERKStep. Its
+         * restarts start with the step its controller proposed (the stop time shortened the
+         * last one); ERKStep's with the last step, as before. */
         const int held = ode_choice(inst) == ODE_AUTO && d->method == ODE_ERK;
-        int flag = ode_solver_set_held(solver, held);
-        if (flag == 0)
-            flag = ode_solver_reinit(solver, inst->time - d->t_origin, d->z, d->last_step);
+        ode_solver_set_held(solver, held, inst->rtol);
+        const int flag = ode_solver_reinit(solver, inst->time - d->t_origin, d->z,
+                                           held ? d->next_step : d->last_step);
         if (flag != 0) {
             log_error(inst, "%s: %s could not restart (%s)", inst->call,
                       ode_solver_method_name(solver), ode_solver_flag_name(flag));

@@ -369,6 +369,26 @@ int __wrap_ERKStepEvolve(void *arkode_mem, sunrealtype tout, N_Vector yout, sunr
     return __real_ERKStepEvolve(arkode_mem, tout, yout, tret, itask);
 }
 
+/* exprb43's tries (the held regime's integrator; --wrap=exprb43_try): counted with the
+ * solvers' calls, a failing right-hand side past the cap (a Discard sooner, as above). Weak:
+ * a model without the ODE layer has no exprb43. J is the caller's matrix, passed on. */
+typedef int (*ExprbRhsFn)(double t, const double *y, double *f, void *user);
+__attribute__((weak)) int __real_exprb43_try(ExprbRhsFn rhs, void *user, double t, double h,
+                                             const double *y, const double *f0, void *J,
+                                             const double *ft, const double *ewt,
+                                             double *y_new, double *err);
+int __wrap_exprb43_try(ExprbRhsFn rhs, void *user, double t, double h, const double *y,
+                       const double *f0, void *J, const double *ft, const double *ewt,
+                       double *y_new, double *err);
+int __wrap_exprb43_try(ExprbRhsFn rhs, void *user, double t, double h, const double *y,
+                       const double *f0, void *J, const double *ft, const double *ewt,
+                       double *y_new, double *err)
+{
+    if (g_counting && g_max_steps > 0 && ++g_solver_calls > g_max_steps)
+        return -1;
+    return __real_exprb43_try(rhs, user, t, h, y, f0, J, ft, ewt, y_new, err);
+}
+
 /* --- findings ------------------------------------------------------------------------ */
 
 #define TRAIL 24

@@ -108,10 +108,10 @@ if [ "$FMI" = 3 ]; then
   done
   SUNDIALS=$unwrapped
 fi
-# --wrap=CVode, --wrap=ERKStepEvolve: the harness caps the solvers' internal steps per
-# fmi2DoStep (PIGA_FUZZ_MAX_STEPS);
+# --wrap=CVode, --wrap=ERKStepEvolve, --wrap=exprb43_try: the harness caps the solvers'
+# internal steps per fmi2DoStep (PIGA_FUZZ_MAX_STEPS);
 # its wrapper needs CVODE linked whichever model it fuzzes
-LINK="-Wl,--wrap=CVode -Wl,--wrap=ERKStepEvolve $SUNDIALS -lm"
+LINK="-Wl,--wrap=CVode -Wl,--wrap=ERKStepEvolve -Wl,--wrap=exprb43_try $SUNDIALS -lm"
 [ "$FMI" = 3 ] && LINK="-Wl,--wrap=calloc -Wl,--wrap=free $LINK"
 build() {  # build OUTPUT SANITIZERS...
   local exe=$1; shift

@@ -1,0 +1,285 @@
+#include <math.h>
+#include <float.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "exprb43.h"
+
+/* The element-wise loops over 6x6 matrices are a third of the phi functions' cost: gcc -O2's
+ * very cheap cost model leaves them scalar. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("tree-vectorize")
+#endif
+
+#define N EXPRB_N
+#define NN (N * N)
+
+/* r = a b (r distinct from a and b): 21 to 26 of them per step, half the phi functions' cost;
+ * with an even state length in pairs of GCC's vector extension (gcc -O2 does not vectorise
+ * the plain loop) */
+#if (defined(__GNUC__) || defined(__clang__)) && N % 2 == 0
+typedef double Pair __attribute__((vector_size(16)));
+static inline void mat_mul(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b)
+{
+    for (int i = 0; i < N; i++) {
+        Pair acc[N / 2];
+        memset(acc, 0, sizeof acc);
+        SMALL_UNROLL
+        for (int k = 0; k < N; k++) {
+            const Pair x = {a[i][k], a[i][k]};
+            SMALL_UNROLL
+            for (int j = 0; j < N / 2; j++) {
+                Pair b_kj;
+                memcpy(&b_kj, &b[k][2 * j], sizeof b_kj);
+                acc[j] += x * b_kj;
+            }
+        }
+        memcpy(r[i], acc, sizeof acc);
+    }
+}
+#else
+static void mat_mul(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b)
+{
+    for (int i = 0; i < N; i++) {
+        double row[N] = {0};
+        SMALL_UNROLL
+        for (int k = 0; k < N; k++) {
+            const double x = a[i][k];
+            SMALL_UNROLL
+            for (int j = 0; j < N; j++)
+                row[j] += x * b[k][j];
+        }
+        memcpy(r[i], row, sizeof row);
+    }
+}
+#endif
+
+/* 2^e for |e| < 1000, and the exponent of x (x = m 2^e, 0.5 <= m < 1, x > 0 normal), without
+ * libm's calls (the balancing asks for them at every row of every sweep) */
+static double pow2(int e)
+{
+    const uint64_t bits = (uint64_t)(e + 1023) << 52;
+    double x;
+    memcpy(&x, &bits, sizeof x);
+    return x;
+}
+
+static int exponent_of(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    return (int)((bits >> 52) & 0x7ff) - 1022;
+}
+
+static void mat_vec(double *r, ExprbMatrix a, const double *v)
+{
+    SMALL_UNROLL
+    for (int i = 0; i < N; i++) {
+        double sum = 0.0;
+        SMALL_UNROLL
+        for (int j = 0; j < N; j++)
+            sum += a[i][j] * v[j];
+        r[i] = sum;
+    }
+}
+
+/* Balancing by powers of two (exact): A becomes D^-1 A D with rows and columns of similar
+ * 1-norms; d holds D. The held regime's h J spans 2.3e5 in 1-norm at 1 ms, balanced 15.8,
+ * which saves most of the scaling and squaring's doublings. */
+static void balance(ExprbMatrix A, double *d)
+{
+    for (int i = 0; i < N; i++)
+        d[i] = 1.0;
+    for (int sweep = 0, done = 0; !done && sweep < 8; sweep++) {
+        done = 1;
+        for (int i = 0; i < N; i++) {
+            double c = -fabs(A[i][i]), r = c;  /* the off-diagonal sums */
+            SMALL_UNROLL
+            for (int j = 0; j < N; j++) {
+                c += fabs(A[j][i]);
+                r += fabs(A[i][j]);
+            }
+            const double ratio = r / c;
+            if (!(ratio >= DBL_MIN && ratio <= DBL_MAX))  /* (also a zero row or column) */
+                continue;
+            const int e = exponent_of(ratio) / 2;
+            if (e == 0)
+                continue;
+            const double f = pow2(e);  /* column i times f, row i over f */
+            if (c * f + r / f < 0.95 * (c + r)) {
+                done = 0;
+                d[i] *= f;
+                for (int j = 0; j < N; j++) {
+                    A[j][i] *= f;
+                    A[i][j] /= f;
+                }
+            }
+        }
+    }
+}
+
+int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
+{
+    static const double inv_fact[28] = {  /* 1 / k! */
+        1, 1, 0.5, 0.16666666666666666, 0.041666666666666664, 0.0083333333333333332,
+        0.0013888888888888889, 0.00019841269841269841, 2.4801587301587302e-05,
+        2.7557319223985893e-06, 2.7557319223985888e-07, 2.505210838544172e-08,
+        2.08767569878681e-09, 1.6059043836821613e-10, 1.1470745597729725e-11,
+        7.6471637318198164e-13, 4.7794773323873853e-14, 2.8114572543455206e-15,
+        1.5619206968586225e-16, 8.2206352466243295e-18, 4.1103176233121648e-19,
+        1.9572941063391263e-20, 8.8967913924505741e-22, 3.8681701706306835e-23,
+        1.6117375710961184e-24, 6.4469502843844736e-26, 2.4795962632247972e-27,
+        9.183689863795546e-29};
+    ExprbMatrix A;
+    double d[N];
+    const double *a0 = &A0[0][0];
+    for (int e = 0; e < NN; e++)
+        if (!isfinite(a0[e]))
+            return -1;
+    memcpy(A, A0, sizeof A);
+    balance(A, d);
+    double norm = 0.0;  /* the 1-norm */
+    for (int j = 0; j < N; j++) {
+        double c = 0.0;
+        for (int i = 0; i < N; i++)
+            c += fabs(A[i][j]);
+        norm = fmax(norm, c);
+    }
+    /* B = A / 2^s with ||B|| <= 4 (at least one doubling: phi(A/2) is a by-product) */
+    int s = 1;
+    while (norm > ldexp(4.0, s))
+        s++;
+    ExprbMatrix B, B2, B3, B4, T, U;
+    const double scale = ldexp(1.0, -s);  /* (s may exceed pow2's range for a huge h J) */
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++)
+            B[i][j] = A[i][j] * scale;
+    /* phi_4(B) = sum_(i < 24) B^i / (i + 4)!, Paterson-Stockmeyer in B^4: 8 products, one
+     * doubling (5) less than degree 19 with ||B|| <= 2 would need; the rest is below
+     * 1.2 4^24 / 28! ~ 1.1e-15 (phi_4(0) = 1/24) */
+    mat_mul(B2, B, B);
+    mat_mul(B3, B2, B);
+    mat_mul(B4, B2, B2);
+    const double *b1 = &B[0][0], *b2 = &B2[0][0], *b3 = &B3[0][0];
+    double *t = &T[0][0], *u = &U[0][0];
+    for (int q = 5; q >= 0; q--) {
+        const double *c = &inv_fact[4 * q + 4];
+        double poly[NN];
+        for (int e = 0; e < NN; e++)
+            poly[e] = c[1] * b1[e] + c[2] * b2[e] + c[3] * b3[e];
+        for (int i = 0; i < N; i++)
+            poly[i * N + i] += c[0];
+        if (q == 5) {
+            memcpy(t, poly, sizeof poly);
+        } else {
+            mat_mul(U, B4, T);
+            for (int e = 0; e < NN; e++)
+                t[e] = u[e] + poly[e];
+        }
+    }
+    memcpy(P[4], T, sizeof T);
+    for (int k = 3; k >= 0; k--) {  /* phi_k = B phi_(k+1) + I / k! */
+        mat_mul(P[k], B, P[k + 1]);
+        for (int i = 0; i < N; i++)
+            P[k][i][i] += inv_fact[k];
+    }
+    /* doublings: phi_k(2B) = 2^-k (phi_0(B) phi_k(B) + sum_(j=1..k) phi_j(B) / (k-j)!) */
+    for (int level = 0; level < s; level++) {
+        /* the last doubling: the method needs phi_1 to phi_4, not phi_0 */
+        const int last = level == s - 1;
+        if (last)
+            memcpy(Ph[1], P[1], 2 * sizeof(ExprbMatrix));
+        ExprbMatrix R[5];
+        for (int k = last; k <= 4; k++)
+            mat_mul(R[k], P[0], P[k]);
+        for (int k = 4; k >= 1; k--) {
+            double *pk = &P[k][0][0];
+            const double *rk = &R[k][0][0], w = 1.0 / (double)(1 << k);
+            double acc[NN];
+            for (int e = 0; e < NN; e++)
+                acc[e] = rk[e] + pk[e];
+            for (int j = 1; j < k; j++) {
+                const double c = inv_fact[k - j], *pj = &P[j][0][0];
+                for (int e = 0; e < NN; e++)
+                    acc[e] += c * pj[e];
+            }
+            for (int e = 0; e < NN; e++)
+                pk[e] = acc[e] * w;
+        }
+        if (!last)
+            memcpy(P[0], R[0], sizeof(ExprbMatrix));
+    }
+    /* undo the balancing, phi(A0) = D phi(A) D^-1, where the method uses them */
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) {
+            const double ratio = d[i] / d[j];
+            for (int k = 1; k <= 4; k++)
+                P[k][i][j] *= ratio;
+            Ph[1][i][j] *= ratio;
+            Ph[2][i][j] *= ratio;
+        }
+    return 0;
+}
+
+int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
+                const double *f0, ExprbMatrix J, const double *ft, const double *ewt,
+                double *y_new, double *err)
+{
+    ExprbMatrix hJ, P[5], Ph[5];
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++)
+            hJ[i][j] = h * J[i][j];
+    if (exprb43_phi(hJ, P, Ph) != 0)
+        return 1;
+    /* the non-autonomous form: the linear part in t too (f_t = ft), else the remainders
+     * carry an O(h) term wherever f moves with t and the method is of order 1.
+     * Stages U2 = y + h/2 phi_1(hJ/2) f0 + (h/2)^2 phi_2(hJ/2) ft,
+     * U3 = y + h phi_1(hJ) (f0 + D2) + h^2 phi_2(hJ) ft, with the nonlinear remainders
+     * D = f(t + c h, U) - f0 - J (U - y) - c h ft */
+    double v[N], u[N], dy[N], g[N], jd[N], d2[N], d3[N], q[N];
+    mat_vec(v, Ph[1], f0);
+    mat_vec(q, Ph[2], ft);
+    for (int i = 0; i < N; i++) {
+        u[i] = y[i] + 0.5 * h * v[i] + 0.25 * h * h * q[i];
+        dy[i] = u[i] - y[i];
+    }
+    int flag = rhs(t + 0.5 * h, u, g, user);
+    if (flag != 0)
+        return flag;
+    mat_vec(jd, J, dy);
+    for (int i = 0; i < N; i++) {
+        d2[i] = g[i] - f0[i] - jd[i] - 0.5 * h * ft[i];
+        v[i] = f0[i] + d2[i];
+    }
+    mat_vec(jd, P[1], v);
+    mat_vec(q, P[2], ft);
+    for (int i = 0; i < N; i++) {
+        u[i] = y[i] + h * jd[i] + h * h * q[i];
+        dy[i] = u[i] - y[i];
+    }
+    flag = rhs(t + h, u, g, user);
+    if (flag != 0)
+        return flag;
+    mat_vec(jd, J, dy);
+    for (int i = 0; i < N; i++)
+        d3[i] = g[i] - f0[i] - jd[i] - h * ft[i];
+    /* y_new = y + h (phi_1 f0 + phi_3 (16 D2 - 2 D3) + phi_4 (-48 D2 + 12 D3))
+     * + h^2 phi_2 ft (q still holds phi_2(hJ) ft); the order-3
+     * solution leaves out the phi_4 term, which is the error estimate */
+    double w3[N], w4[N], base[N], p3[N], p4[N];
+    for (int i = 0; i < N; i++) {
+        w3[i] = 16.0 * d2[i] - 2.0 * d3[i];
+        w4[i] = 12.0 * (d3[i] - 4.0 * d2[i]);
+    }
+    mat_vec(base, P[1], f0);
+    mat_vec(p3, P[3], w3);
+    mat_vec(p4, P[4], w4);
+    double sum = 0.0;
+    for (int i = 0; i < N; i++) {
+        y_new[i] = y[i] + h * (base[i] + p3[i] + p4[i]) + h * h * q[i];
+        const double e = h * p4[i] * ewt[i];
+        sum += e * e;
+    }
+    *err = sqrt(sum / N);
+    return 0;
+}

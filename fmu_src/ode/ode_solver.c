@@ -53,6 +53,9 @@ struct OdeSolver {
     int exp;
     double exp_rtol;            /* sets the Jacobian's increments */
     double exp_t, exp_h, exp_last;  /* the current time, the next and the last step size */
+    /* the controller's proposal after the first step since the restart: 0 before it, -1
+     * once the step's end has handed it on as the next restart's first step */
+    double exp_restart_h;
     double exp_y[SMALL_VECTOR_N];  /* the current state */
     double exp_t0, exp_y0[SMALL_VECTOR_N], exp_f0[SMALL_VECTOR_N];  /* the last step's start */
     double exp_f1[SMALL_VECTOR_N];  /* f at its end, for the interpolant: */
@@ -266,6 +269,7 @@ int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
         memcpy(s->exp_y, x0, sizeof s->exp_y);
         s->exp_t = s->exp_t0 = t0;  /* no step yet: no interpolant */
         s->exp_h = h_first > 0.0 ? h_first : 0.0;
+        s->exp_restart_h = 0.0;
         s->exp_last = 0.0;
         s->exp_f1_valid = 0;
         return CV_SUCCESS;
@@ -446,12 +450,31 @@ static int exp_step(OdeSolver *s, double t_out)
             s->exp_last = hh;
             /* a step the stop time shortened keeps the proposal it did not use up */
             s->exp_h = last && fac >= 1.0 ? fmax(h, hh * fac) : hh * fac;
+            /* Held inputs jump at every communication point, and the transient they excite
+             * sets the first step after each restart; the later steps, in its decay, take
+             * far smaller errors, and the proposal at the step's end, grown by them, fails
+             * at the next jump (2.67 steps tried per 1 ms of the held sine instead of 2.34,
+             * docs/performance.md). So the first step after a restart proposes the next
+             * restart's first step. */
+            if (s->exp_restart_h == 0.0)
+                s->exp_restart_h = hh * fac;
+            if (last && s->exp_restart_h > 0.0) {
+                s->exp_h = s->exp_restart_h;
+                s->exp_restart_h = -1.0;
+            }
             s->exp_steps++;
             return last ? CV_TSTOP_RETURN : CV_SUCCESS;
         }
         if (fails + 1 >= EXP_MAX_FAILS)
             return CV_ERR_FAILURE;
-        h = hh * (usable ? exp_factor(err) : 0.25);
+        /* From the second failure on the estimate has not shrunk as the method's order says
+         * (a right-hand side far from linear over the step, such as the outer bearing's
+         * Coulomb friction on a centrifuge: err about h^0.6 there), so at least 0.3 a time,
+         * as ARKODE does */
+        double cut = usable ? fmin(0.9, exp_factor(err)) : 0.25;
+        if (fails >= 1)
+            cut = fmin(cut, 0.3);
+        h = hh * cut;
         if (!(t + h > t))
             return CV_ERR_FAILURE;
     }

@@ -53,8 +53,8 @@ def exact_held(h, n, u, x0, v0):
 
 def test_a_held_input_that_jumps_at_every_step(osc, log):
     """A sampled force held over each 10 ms step (a master without derivatives): the result is
-    the exact discretisation's, and the automatic choice moves from BDF to the explicit
-    Runge-Kutta method, which loses no history at the jumps."""
+    the exact discretisation's, and the automatic choice moves from BDF to the held regime's
+    one-step exponential integrator, which loses no history at the jumps."""
     h, n = 1e-2, 500
     t = np.arange(n) * h
     u = 20.0 * np.sin(2 * np.pi * 0.7 * t)
@@ -69,7 +69,7 @@ def test_a_held_input_that_jumps_at_every_step(osc, log):
         xs.append(s.getReal([osc.vr["x"]])[0])
     s.freeInstance()
     assert np.max(np.abs(np.array(xs) - exact_held(h, n, u, 1.0, 0.0))) < 2e-9
-    assert "ARKODE ERKStep from t = 0.02 on (the inputs jump at every step)" in log.text()
+    assert "exprb43 from t = 0.02 on (the inputs jump at every step)" in log.text()
 
 
 def test_leaving_the_range_stops_the_step_where_it_happens(osc, log):

@@ -52,6 +52,9 @@ struct OdeSolver {
      * restart in the held regime on (ode_solver_reinit) */
     int exp;
     double exp_rtol;            /* sets the Jacobian's increments */
+    int exp_autonomous;         /* f does not move with t in this advance */
+    unsigned exp_constant_mask; /* the Jacobian's columns taken from exp_constant */
+    double exp_constant[SMALL_VECTOR_N][SMALL_VECTOR_N];
     double exp_t, exp_h, exp_last;  /* the current time, the next and the last step size */
     /* the controller's proposal after the first step since the restart: 0 before it, -1
      * once the step's end has handed it on as the next restart's first step */
@@ -292,6 +295,25 @@ void ode_solver_set_held(OdeSolver *s, int held, double rtol)
     s->exp_rtol = rtol;
 }
 
+void ode_solver_set_autonomous(OdeSolver *s, int autonomous)
+{
+    s->exp_autonomous = autonomous != 0;
+}
+
+int ode_solver_exponential(const OdeSolver *s)
+{
+    return s->exp;
+}
+
+void ode_solver_set_constant_columns(OdeSolver *s, unsigned mask, const double *jac)
+{
+    s->exp_constant_mask = mask;
+    for (int j = 0; j < SMALL_VECTOR_N; j++)
+        if (mask >> j & 1u)
+            for (int i = 0; i < SMALL_VECTOR_N; i++)
+                s->exp_constant[i][j] = jac[i * SMALL_VECTOR_N + j];
+}
+
 /* The root functions at (t, y) into g; 0, or -1 if they cannot be evaluated. */
 static int eval_roots(OdeSolver *s, double t, const double *y, double *g)
 {
@@ -409,6 +431,11 @@ static int exp_step(OdeSolver *s, double t_out)
     /* forward differences, every step: the held input moves the Jacobian (central ones took
      * as many steps for 10 more evaluations) */
     for (int j = 0; j < SMALL_VECTOR_N; j++) {
+        if (s->exp_constant_mask >> j & 1u) {  /* (the model's: no evaluation) */
+            for (int i = 0; i < SMALL_VECTOR_N; i++)
+                J[i][j] = s->exp_constant[i][j];
+            continue;
+        }
         double yp[SMALL_VECTOR_N], fp[SMALL_VECTOR_N];
         memcpy(yp, y, sizeof yp);
         const double inc = 1.5e-8 * fmax(fabs(y[j]), 1.0 / (s->exp_rtol * ewt[j]));
@@ -418,9 +445,10 @@ static int exp_step(OdeSolver *s, double t_out)
         for (int i = 0; i < SMALL_VECTOR_N; i++)
             J[i][j] = (fp[i] - f0[i]) / inc;
     }
-    /* f_t by one more forward difference (the inputs' ramps inside a step; 0 under a hold) */
-    double ft[SMALL_VECTOR_N];
-    {
+    /* f_t by one more forward difference (the inputs' ramps inside a step), where f may
+     * move with t (under a steady hold the difference is zeros) */
+    double ft[SMALL_VECTOR_N] = {0};
+    if (!s->exp_autonomous) {
         double f_later[SMALL_VECTOR_N];
         const double dt = 1.5e-8 * fmax(fabs(t), remaining);
         if (exp_rhs(t + dt, y, f_later, s) != 0)

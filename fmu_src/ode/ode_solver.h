@@ -66,6 +66,16 @@ int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
  * (docs/performance.md). Its steps end at every t_out. rtol scales its difference-quotient
  * Jacobian's increments (with the error weights). 0: ERKStep, as a fixed choice. */
 void ode_solver_set_held(OdeSolver *s, int held, double rtol);
+/* Whether the right-hand side does not move with t over the next ode_solver_advance (1: the
+ * held regime's integrator takes its time derivative as zero, the bits its forward
+ * difference would give, without the evaluation). */
+void ode_solver_set_autonomous(OdeSolver *s, int autonomous);
+/* Whether the next ode_solver_advance integrates with the held regime's exprb43, which uses
+ * a Jacobian (ode_solver_set_held). */
+int ode_solver_exponential(const OdeSolver *s);
+/* The Jacobian's columns in mask (bit j: column j) that are constant, from jac (row-major,
+ * n x n), for exprb43's Jacobians from the next advance on; mask 0: all by differences. */
+void ode_solver_set_constant_columns(OdeSolver *s, unsigned mask, const double *jac);
 
 /* The size of the last step taken (0 if none). */
 double ode_solver_last_step(const OdeSolver *s);

@@ -288,6 +288,14 @@ static Status ode_solver_step(Instance *inst, double t_end, double *reached)
     /* ERK: every step ends at the communication point; its interpolant is far less accurate
      * than its steps (a one-step method pays nothing for the stop but the shorter step) */
     const int stop = d->varying || ode_solver_method(solver) == ODE_ERK || inst->res.ode.live;
+    if (ode_solver_exponential(solver)) {  /* what it need not evaluate */
+        ode_solver_set_autonomous(solver, model_ode.autonomous && !inst->res.ode.live
+                                              && model_ode.autonomous(inst));
+        double jac[NZ * NZ];
+        ode_solver_set_constant_columns(solver, model_ode.constant_columns
+                                                    ? model_ode.constant_columns(inst, jac)
+                                                    : 0u, jac);
+    }
     const double t_start = inst->time;
     double tau = t_start - d->t_origin;
     const int flag = ode_solver_advance(solver, t_end - d->t_origin, stop, d->z, &tau);

@@ -50,6 +50,15 @@ typedef struct {
      * say what they did. first: the first step of the run, when the model also sets z from
      * its start state (its return is then ignored). NULL: the inputs never change dz/dt. */
     OdeInputs (*load_inputs)(Instance *inst, double t, double t_end, int first);
+    /* Optional: whether rhs is the same function of z at every tau of the step just loaded
+     * (1), so that an integrator that takes dz/dt's time derivative knows it is zero without
+     * evaluating it. NULL: it may move with tau. */
+    int (*autonomous)(Instance *inst);
+    /* Optional: the columns of d(dz/dt)/dz that are the same at every z and tau (dz/dt
+     * affine in those entries of z), into jac (row-major, MODEL_ODE_STATES square; only those
+     * columns), for the held regime's integrator, which then takes them from here instead of
+     * by differences; returns the bit mask of the columns set. NULL: none. */
+    unsigned (*constant_columns)(Instance *inst, double *jac);
     /* Optional: after ODE_INPUTS_JUMP, dz/dt at (t, z) with the step before's inputs and with
      * this step's, and the error weights there, so that the layer restarts only where the
      * jump exceeds what the error control absorbs. NULL: every jump restarts (BDF). */

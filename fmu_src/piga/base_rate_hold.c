@@ -38,6 +38,14 @@ static int base_rate_hold_is_constant(const BaseMotion *u, double s)
     return (plus_zero | (any_zero << 1)) == 0 && s > 0.0;  /* (<< 1: a zero of either sign) */
 }
 
+int base_rate_hold_is_steady(const BaseMotion *u)
+{
+    const uint64_t rate_bits = bits_of(u->a_rate[0]) | bits_of(u->a_rate[1])
+                             | bits_of(u->a_rate[2]);
+    /* (a_rate s is +-0.0 for s >= 0 with a zero of either sign, so a + a_rate s is a) */
+    return base_rate_hold_is_constant(u, 1.0) && (rate_bits << 1) == 0;
+}
+
 void piga_base_rate_since(const BaseMotion *u, double s, double omega0[3], double domega0[3])
 {
     if (base_rate_hold_is_constant(u, s)) {

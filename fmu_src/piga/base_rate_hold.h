@@ -87,6 +87,10 @@ typedef struct {
 void base_rate_hold_estimate_domega(const BaseMotion *u, int started, double t,
                                     const double omega[3], double domega[3]);
 
+/* Whether u's rate and specific force are the same bits at every s >= 0: no slope,
+ * curvature, jerk or blend (base_rate_hold_rate adds zeros) and no force rate. */
+int base_rate_hold_is_steady(const BaseMotion *u);
+
 /* Whether the samples at the next step's start are the constant motion u holds, unchanged. */
 int base_rate_hold_unchanged(const BaseMotion *u, const MotionSample *x);
 /* Carry that unchanged hold over to the step [t, t_end]. */

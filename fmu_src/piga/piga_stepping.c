@@ -26,6 +26,30 @@ static int piga_ode_rhs(Instance *inst, double tau, const double *z, double *zdo
     return piga_derivatives(&inst->model.params, u, s, z, zdot) != 0 ? -1 : 0;
 }
 
+/* piga_derivatives takes its time s only through the hold's rate and force and the rotor's
+ * hunting (the layer asks only without intermediate inputs) */
+static int piga_ode_autonomous(Instance *inst)
+{
+    return inst->model.params.H_hunting == 0.0 && base_rate_hold_is_steady(&inst->model.motion);
+}
+
+/* The compensator's states enter dz/dt only through the motor torque in dp_alpha/dt, affine
+ * (servo_torque, subtracted from Q_alpha), and through the filter's own rate
+ * (servo_state_derivatives): their two columns, exactly */
+static unsigned piga_ode_constant_columns(Instance *inst, double *jac)
+{
+    const PigaParameters *p = &inst->model.params;
+    for (int i = 0; i < PIGA_NX; i++)
+        jac[i * PIGA_NX + X_SERVO_INT] = jac[i * PIGA_NX + X_SERVO_FILT] = 0.0;
+    if (p->servo_on) {
+        const double scale = 1.0 + p->torque_motor_scale_error;
+        jac[Z_P_ALPHA * PIGA_NX + X_SERVO_INT] = -scale * p->servo_ki;
+        jac[Z_P_ALPHA * PIGA_NX + X_SERVO_FILT] = scale * p->servo_kd / p->servo_tau;
+        jac[X_SERVO_FILT * PIGA_NX + X_SERVO_FILT] = -1.0 / p->servo_tau;
+    }
+    return 1u << X_SERVO_INT | 1u << X_SERVO_FILT;
+}
+
 /* piga_rates, remembered: a step's end, where the loss margins are checked, is the next
  * step's start, where the solver asks for the error weights, and with constant inputs both
  * take the rates at the same base rate (a tenth of a BDF step's instructions). Keyed on all
@@ -145,6 +169,8 @@ const OdeModel model_ode = {
     .error_weights = piga_ode_weights,
     .method = piga_ode_method,
     .load_inputs = piga_load_inputs,
+    .autonomous = piga_ode_autonomous,
+    .constant_columns = piga_ode_constant_columns,
     .input_jump = piga_input_jump,
     .live_inputs = piga_live_inputs,
     .n_roots = N_ROOTS,

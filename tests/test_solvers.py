@@ -162,14 +162,19 @@ def test_no_switch_for_one_jump_a_forced_method_or_the_free_gimbals(fmu, log, pa
     assert switches == []
 
 
-def test_the_regime_is_part_of_the_fmu_state(fmu, log):
-    """A state taken while the held inputs run on ERK continues bit for bit after restoring
-    it into a new instance (whose own choice would start with BDF)."""
+@pytest.mark.parametrize("repeated", [(), (100,), (100, 150)], ids=["jumps", "first-repeated",
+                                                                   "two-repeated"])
+def test_the_regime_is_part_of_the_fmu_state(fmu, log, repeated):
+    """A state taken while the held inputs run on the held regime's integrator continues bit
+    for bit after restoring it into a new instance (whose own choice would start with BDF),
+    also where a step's inputs repeat the step before's (no jump, so no restart of the
+    original, while the copy restarts after the restore)."""
     def run_on(s, k0, n):
         out = []
         for k in range(k0, k0 + n):
+            k_in = k - 1 if k in repeated else k
             s.setReal([fmu.vr["a_x0"], fmu.vr["omega_y0"]],
-                      list(held_sine(k * 1e-3).values()))
+                      list(held_sine(k_in * 1e-3).values()))
             s.doStep(k * 1e-3, 1e-3)
             out.append(s.getReal([fmu.vr["alpha"], fmu.vr["beta"]]))
         return np.array(out)

@@ -56,9 +56,9 @@ struct OdeSolver {
     unsigned exp_constant_mask; /* the Jacobian's columns taken from exp_constant */
     double exp_constant[SMALL_VECTOR_N][SMALL_VECTOR_N];
     double exp_t, exp_h, exp_last;  /* the current time, the next and the last step size */
-    /* the controller's proposal after the first step since the restart: 0 before it, -1
-     * once the step's end has handed it on as the next restart's first step */
-    double exp_restart_h;
+    /* the controller's proposal after the first step of this advance: 0 before it, -1 once
+     * the advance's last step has handed it on as the next advance's first step */
+    double exp_first_h;
     double exp_y[SMALL_VECTOR_N];  /* the current state */
     double exp_t0, exp_y0[SMALL_VECTOR_N], exp_f0[SMALL_VECTOR_N];  /* the last step's start */
     double exp_f1[SMALL_VECTOR_N];  /* f at its end, for the interpolant: */
@@ -272,7 +272,6 @@ int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
         memcpy(s->exp_y, x0, sizeof s->exp_y);
         s->exp_t = s->exp_t0 = t0;  /* no step yet: no interpolant */
         s->exp_h = h_first > 0.0 ? h_first : 0.0;
-        s->exp_restart_h = 0.0;
         s->exp_last = 0.0;
         s->exp_f1_valid = 0;
         return CV_SUCCESS;
@@ -479,16 +478,17 @@ static int exp_step(OdeSolver *s, double t_out)
             /* a step the stop time shortened keeps the proposal it did not use up */
             s->exp_h = last && fac >= 1.0 ? fmax(h, hh * fac) : hh * fac;
             /* Held inputs jump at every communication point, and the transient they excite
-             * sets the first step after each restart; the later steps, in its decay, take
-             * far smaller errors, and the proposal at the step's end, grown by them, fails
-             * at the next jump (2.67 steps tried per 1 ms of the held sine instead of 2.34,
-             * docs/performance.md). So the first step after a restart proposes the next
-             * restart's first step. */
-            if (s->exp_restart_h == 0.0)
-                s->exp_restart_h = hh * fac;
-            if (last && s->exp_restart_h > 0.0) {
-                s->exp_h = s->exp_restart_h;
-                s->exp_restart_h = -1.0;
+             * sets the first step after each; the later steps, in its decay, take far
+             * smaller errors, and the proposal at the end, grown by them, fails at the next
+             * jump (2.67 steps tried per 1 ms of the held sine instead of 2.34,
+             * docs/performance.md). So an advance's first step proposes the next one's first
+             * step. (Per advance, not per restart: the steps stay a function of the state,
+             * the time and the next step size, which the FMU state keeps.) */
+            if (s->exp_first_h == 0.0)
+                s->exp_first_h = hh * fac;
+            if (last && s->exp_first_h > 0.0) {
+                s->exp_h = s->exp_first_h;
+                s->exp_first_h = -1.0;
             }
             s->exp_steps++;
             return last ? CV_TSTOP_RETURN : CV_SUCCESS;
@@ -544,6 +544,7 @@ int ode_solver_advance(OdeSolver *s, double t_out, int stop_at_t_out, double *x,
     const int erk = s->method == ODE_ERK;
     if (s->exp) {
         s->stop_time_set = 1;  /* (CVODE may still hold one from before) */
+        s->exp_first_h = 0.0;
     } else if (stop_at_t_out) {
         const int flag = erk ? ERKStepSetStopTime(s->erk, t_out)
                              : CVodeSetStopTime(s->cvode, t_out);

@@ -185,14 +185,15 @@ WHOLE_GROUPS = (
     ("Jacobian (DQ, matrix setup)", ("cvLsLinSys", "cvode_jacobian", "dq_jacobian*",
                                      "dq_rhs", "SUNMat*")),
     ("linear solve (getrf, getrs)", ("SUNLinSol*", "SUNDlsMat_*", "dense*", "sd_*")),
+    ("matrix functions (exprb43's phi)", ("exprb43_phi*",)),
     ("vector operations (N_V*)", ("N_V*", "V*_Serial", "small_linear_combination", "sv_*")),
     ("error weights, root functions", ("cvode_weights", "instance_error_weights",
                                        "piga_error_weights", "instance_roots", "eval_roots",
                                        "ode_weights", "ode_roots", "piga_ode_weights",
                                        "piga_ode_margins")),
 )
-SOLVER = ("cv*", "CV*", "ark*", "ARK*", "erk*", "ERK*", "SUN*", "sun*")
-SOLVER_GROUP = "solver overhead (rest of CVODE/ARKODE)"
+SOLVER = ("cv*", "CV*", "ark*", "ARK*", "erk*", "ERK*", "SUN*", "sun*", "exprb43_*", "exp_*")
+SOLVER_GROUP = "solver overhead (rest of CVODE/ARKODE/exprb43)"
 FMI_GROUP = "FMI layer (fmi2*, instance_*)"
 GROUPS = [g for g, _ in WHOLE_GROUPS] + [SOLVER_GROUP, FMI_GROUP]
 

@@ -40,7 +40,8 @@ REGIMES = {  # key: (title, C master arguments, bare_cvode arguments or None)
     "constant": ("constant inputs, 10 s, 1 ms", ["--step", "1e-3", "--tend", "10"],
                  ["--out-step", "1e-3", "--tend", "10"]),
 }
-STEPS = ("CVode", "erkStep_TakeStep")  # (cvStep is inlined at -O2: one CVode call per BDF step)
+# one call per step tried (cvStep is inlined at -O2: one CVode call per BDF step)
+STEPS = ("CVode", "erkStep_TakeStep", "exprb43_try")
 
 
 def fmu_profile(so, key, tag):

@@ -70,7 +70,7 @@
     <SimpleType name="Ratio"><Real unit="1"/></SimpleType>
     <SimpleType name="SolverMethod">
       <Enumeration>
-        <Item name="auto" value="0" description="CVODE BDF with the servo on (stiff), ARKODE ERK with it off and while the inputs jump at every step"/>
+        <Item name="auto" value="0" description="CVODE BDF with the servo on (stiff) while the inputs are smooth, the exponential integrator exprb43 while they jump at every step, ARKODE ERK with the servo off"/>
         <Item name="cvode_bdf" value="1" description="CVODE, variable-order BDF with a dense Newton solver"/>
         <Item name="arkode_erk" value="2" description="ARKODE ERKStep, explicit Runge-Kutta Fehlberg 13-7-8"/>
       </Enumeration>

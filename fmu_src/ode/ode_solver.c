@@ -495,10 +495,11 @@ static int exp_step(OdeSolver *s, double t_out)
         }
         if (fails + 1 >= EXP_MAX_FAILS)
             return CV_ERR_FAILURE;
-        /* From the second failure on the estimate has not shrunk as the method's order says
-         * (a right-hand side far from linear over the step, such as the outer bearing's
-         * Coulomb friction on a centrifuge: err about h^0.6 there), so at least 0.3 a time,
-         * as ARKODE does */
+        /* From the second failure on the estimate has not shrunk as the method's order says,
+         * so at least 0.3 a time, as ARKODE does: a step far longer than the fast modes'
+         * time constants holds the whole transient a jump excites, and its nonlinear
+         * remainder, which then barely shrinks with h (err about h^0.6 on the synchronous
+         * centrifuge's held 20 ms steps, from 20 down to 3.5 ms) */
         double cut = usable ? fmin(0.9, exp_factor(err)) : 0.25;
         if (fails >= 1)
             cut = fmin(cut, 0.3);

@@ -256,6 +256,7 @@ def fmi_breakdown(path, caller="main", skip=("fmi2Instantiate", "fmi2FreeInstanc
         for group, ir in split_cost(graph, callee, library, memo=memo).items():
             groups[group] += cost * ir / total if total else 0.0
     counts = {k: graph.n_calls(k) for k in ("fmi2DoStep", "cvStep", "CVode", "erkStep_TakeStep",
+                                            "exprb43_try", "piga_derivatives",
                                             "instance_rhs", "cvode_jacobian",
                                             "SUNLinSolSetup", "SUNLinSolSolve")}
     return {"total": sum(groups.values()), "groups": {g: groups.get(g, 0.0) for g in GROUPS},

@@ -52,9 +52,8 @@ struct OdeSolver {
      * restart in the held regime on (ode_solver_reinit) */
     int exp;
     double exp_rtol;            /* sets the Jacobian's increments */
-    int exp_autonomous;         /* f does not move with t in this advance */
-    unsigned exp_constant_mask; /* the Jacobian's columns taken from exp_constant */
-    double exp_constant[SMALL_VECTOR_N][SMALL_VECTOR_N];
+    OdeAutonomous autonomous;   /* what the caller knows (ode_solver_set_structure) */
+    OdeConstantColumns constant_columns;
     double exp_t, exp_h, exp_last;  /* the current time, the next and the last step size */
     /* the controller's proposal after the first step of this advance: 0 before it, -1 once
      * the advance's last step has handed it on as the next advance's first step */
@@ -294,23 +293,11 @@ void ode_solver_set_held(OdeSolver *s, int held, double rtol)
     s->exp_rtol = rtol;
 }
 
-void ode_solver_set_autonomous(OdeSolver *s, int autonomous)
+void ode_solver_set_structure(OdeSolver *s, OdeAutonomous autonomous,
+                              OdeConstantColumns constant_columns)
 {
-    s->exp_autonomous = autonomous != 0;
-}
-
-int ode_solver_exponential(const OdeSolver *s)
-{
-    return s->exp;
-}
-
-void ode_solver_set_constant_columns(OdeSolver *s, unsigned mask, const double *jac)
-{
-    s->exp_constant_mask = mask;
-    for (int j = 0; j < SMALL_VECTOR_N; j++)
-        if (mask >> j & 1u)
-            for (int i = 0; i < SMALL_VECTOR_N; i++)
-                s->exp_constant[i][j] = jac[i * SMALL_VECTOR_N + j];
+    s->autonomous = autonomous;
+    s->constant_columns = constant_columns;
 }
 
 /* The root functions at (t, y) into g; 0, or -1 if they cannot be evaluated. */
@@ -321,7 +308,16 @@ static int eval_roots(OdeSolver *s, double t, const double *y, double *g)
     return s->roots(t, y, g, s->user) == 0 ? 0 : -1;
 }
 
-static int exp_dky(OdeSolver *s, double t, double *out);
+/* exprb43's step and interpolant out of line: inlined, they made get_dky and
+ * ode_solver_advance too large to inline or to keep in registers on every other regime's
+ * path (constant inputs: 20 Ir per doStep) */
+#if defined(__GNUC__) || defined(__clang__)
+#define OUT_OF_LINE __attribute__((noinline))
+#else
+#define OUT_OF_LINE
+#endif
+
+OUT_OF_LINE static int exp_dky(OdeSolver *s, double t, double *out);
 
 static int get_dky(OdeSolver *s, double t, N_Vector out)
 {
@@ -416,7 +412,7 @@ static double exp_factor(double err)
 
 /* One accepted step towards t_out, ending there if the next step reaches it: CV_SUCCESS,
  * CV_TSTOP_RETURN at t_out, or a flag < 0 (nothing changed). The state goes to s->y too. */
-static int exp_step(OdeSolver *s, double t_out)
+OUT_OF_LINE static int exp_step(OdeSolver *s, double t_out)
 {
     const double t = s->exp_t, remaining = t_out - t;
     double *y = s->exp_y, ewt[SMALL_VECTOR_N], f0[SMALL_VECTOR_N];
@@ -429,12 +425,10 @@ static int exp_step(OdeSolver *s, double t_out)
         return CV_RHSFUNC_FAIL;
     /* forward differences, every step: the held input moves the Jacobian (central ones took
      * as many steps for 10 more evaluations) */
+    const unsigned known = s->constant_columns ? s->constant_columns(s->user, &J[0][0]) : 0u;
     for (int j = 0; j < SMALL_VECTOR_N; j++) {
-        if (s->exp_constant_mask >> j & 1u) {  /* (the model's: no evaluation) */
-            for (int i = 0; i < SMALL_VECTOR_N; i++)
-                J[i][j] = s->exp_constant[i][j];
+        if (known >> j & 1u)  /* (the caller's: no evaluation) */
             continue;
-        }
         double yp[SMALL_VECTOR_N], fp[SMALL_VECTOR_N];
         memcpy(yp, y, sizeof yp);
         const double inc = 1.5e-8 * fmax(fabs(y[j]), 1.0 / (s->exp_rtol * ewt[j]));
@@ -447,7 +441,7 @@ static int exp_step(OdeSolver *s, double t_out)
     /* f_t by one more forward difference (the inputs' ramps inside a step), where f may
      * move with t (under a steady hold the difference is zeros) */
     double ft[SMALL_VECTOR_N] = {0};
-    if (!s->exp_autonomous) {
+    if (!(s->autonomous && s->autonomous(s->user))) {
         double f_later[SMALL_VECTOR_N];
         const double dt = 1.5e-8 * fmax(fabs(t), remaining);
         if (exp_rhs(t + dt, y, f_later, s) != 0)
@@ -511,7 +505,7 @@ static int exp_step(OdeSolver *s, double t_out)
 
 /* The state at t in the last step, by the cubic Hermite interpolant of its ends (f at its
  * end computed once, only where a loss is located: rare). */
-static int exp_dky(OdeSolver *s, double t, double *out)
+OUT_OF_LINE static int exp_dky(OdeSolver *s, double t, double *out)
 {
     if (t == s->exp_t) {
         memcpy(out, s->exp_y, sizeof s->exp_y);

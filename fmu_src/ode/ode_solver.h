@@ -66,16 +66,16 @@ int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
  * (docs/performance.md). Its steps end at every t_out. rtol scales its difference-quotient
  * Jacobian's increments (with the error weights). 0: ERKStep, as a fixed choice. */
 void ode_solver_set_held(OdeSolver *s, int held, double rtol);
-/* Whether the right-hand side does not move with t over the next ode_solver_advance (1: the
- * held regime's integrator takes its time derivative as zero, the bits its forward
- * difference would give, without the evaluation). */
-void ode_solver_set_autonomous(OdeSolver *s, int autonomous);
-/* Whether the next ode_solver_advance integrates with the held regime's exprb43, which uses
- * a Jacobian (ode_solver_set_held). */
-int ode_solver_exponential(const OdeSolver *s);
-/* The Jacobian's columns in mask (bit j: column j) that are constant, from jac (row-major,
- * n x n), for exprb43's Jacobians from the next advance on; mask 0: all by differences. */
-void ode_solver_set_constant_columns(OdeSolver *s, unsigned mask, const double *jac);
+/* What the caller knows of the right-hand side, for exprb43's steps (asked at each):
+ * autonomous: 1 where it does not move with t over the current advance (its time
+ * derivative is then zero, the bits its forward difference would give, without the
+ * evaluation); constant_columns: writes the Jacobian's columns that are constant into jac
+ * (row-major, n x n) and returns their bit mask (bit j: column j), the others by
+ * differences. Either may be NULL. */
+typedef int (*OdeAutonomous)(void *user);
+typedef unsigned (*OdeConstantColumns)(void *user, double *jac);
+void ode_solver_set_structure(OdeSolver *s, OdeAutonomous autonomous,
+                              OdeConstantColumns constant_columns);
 
 /* The size of the last step taken (0 if none). */
 double ode_solver_last_step(const OdeSolver *s);

@@ -63,6 +63,18 @@ static void ode_message(void *user, int is_warning, const char *function, const 
         log_discard((Instance *)user, "CVODE %s: %s", function, message);
 }
 
+/* What the model knows of its right-hand side, for the held regime's exprb43 */
+static int ode_autonomous(void *user)
+{
+    Instance *inst = user;  /* (intermediate inputs move with the solver's time) */
+    return !inst->res.ode.live && model_ode.autonomous(inst);
+}
+
+static unsigned ode_constant_columns(void *user, double *jac)
+{
+    return model_ode.constant_columns((Instance *)user, jac);
+}
+
 static OdeMethod ode_choice(const Instance *inst)
 {
     return model_ode.method ? model_ode.method(inst) : ODE_AUTO;
@@ -288,14 +300,6 @@ static Status ode_solver_step(Instance *inst, double t_end, double *reached)
     /* ERK: every step ends at the communication point; its interpolant is far less accurate
      * than its steps (a one-step method pays nothing for the stop but the shorter step) */
     const int stop = d->varying || ode_solver_method(solver) == ODE_ERK || inst->res.ode.live;
-    if (ode_solver_exponential(solver)) {  /* what it need not evaluate */
-        ode_solver_set_autonomous(solver, model_ode.autonomous && !inst->res.ode.live
-                                              && model_ode.autonomous(inst));
-        double jac[NZ * NZ];
-        ode_solver_set_constant_columns(solver, model_ode.constant_columns
-                                                    ? model_ode.constant_columns(inst, jac)
-                                                    : 0u, jac);
-    }
     const double t_start = inst->time;
     double tau = t_start - d->t_origin;
     const int flag = ode_solver_advance(solver, t_end - d->t_origin, stop, d->z, &tau);
@@ -336,6 +340,9 @@ int model_create(Instance *inst)
     OdeResources *r = &inst->res.ode;
     r->live = 0;
     r->solver = ode_solver_create(NZ, ode_rhs, ode_message, inst);
+    if (r->solver)
+        ode_solver_set_structure(r->solver, model_ode.autonomous ? ode_autonomous : NULL,
+                                 model_ode.constant_columns ? ode_constant_columns : NULL);
     if (r->solver && model_ode.n_roots > 0 && model_ode.loss_margins
         && ode_solver_set_roots(r->solver, model_ode.n_roots, ode_roots) != 0) {
         ode_solver_free(r->solver);

@@ -46,8 +46,8 @@ struct OdeSolver {
     int error_reported;         /* CVODE reported an error inside the current CVode call */
     int stop_time_set;          /* a stop time may still be set in CVODE */
     int warming_up;             /* the right-hand side is y' = 0 (warm_up) */
-    int held;                   /* ERK's controller is the held regime's (ode_solver_set_held) */
-    int integrated;             /* the last ode_solver_advance called CVode or ERKStepEvolve */
+    int held;                   /* the held regime: ERK means exprb43 (ode_solver_set_held) */
+    int integrated;             /* the last ode_solver_advance stepped (any integrator) */
     /* the held regime's exponential integrator (exprb43.h), in place of ERKStep from a
      * restart in the held regime on (ode_solver_reinit) */
     int exp;

@@ -71,6 +71,21 @@ static int exponent_of(double x)
     return (int)((bits >> 52) & 0x7ff) - 1022;
 }
 
+/* the 1-norm (column sums row by row: the loop over j vectorises) */
+static double norm1(ExprbMatrix a)
+{
+    double c[N] = {0}, norm = 0.0;
+    SMALL_UNROLL
+    for (int i = 0; i < N; i++)
+        SMALL_UNROLL
+        for (int j = 0; j < N; j++)
+            c[j] += fabs(a[i][j]);
+    SMALL_UNROLL
+    for (int j = 0; j < N; j++)
+        norm = c[j] > norm ? c[j] : norm;
+    return norm;
+}
+
 static void mat_vec(double *r, ExprbMatrix a, const double *v)
 {
     SMALL_UNROLL
@@ -120,7 +135,7 @@ static void balance(ExprbMatrix A, double *d)
 
 int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
 {
-    static const double inv_fact[28] = {  /* 1 / k! */
+    static const double inv_fact[36] = {  /* 1 / k! */
         1, 1, 0.5, 0.16666666666666666, 0.041666666666666664, 0.0083333333333333332,
         0.0013888888888888889, 0.00019841269841269841, 2.4801587301587302e-05,
         2.7557319223985893e-06, 2.7557319223985888e-07, 2.505210838544172e-08,
@@ -129,7 +144,9 @@ int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
         1.5619206968586225e-16, 8.2206352466243295e-18, 4.1103176233121648e-19,
         1.9572941063391263e-20, 8.8967913924505741e-22, 3.8681701706306835e-23,
         1.6117375710961184e-24, 6.4469502843844736e-26, 2.4795962632247972e-27,
-        9.183689863795546e-29};
+        9.183689863795546e-29, 3.279889237069838e-30, 1.1309962886447716e-31,
+        3.7699876288159054e-33, 1.216125041553518e-34, 3.8003907548547434e-36,
+        1.151633562077195e-37, 3.387157535521162e-39, 9.67759295863189e-41};
     ExprbMatrix A;
     double d[N];
     const double *a0 = &A0[0][0];
@@ -138,13 +155,7 @@ int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
             return -1;
     memcpy(A, A0, sizeof A);
     balance(A, d);
-    double norm = 0.0;  /* the 1-norm */
-    for (int j = 0; j < N; j++) {
-        double c = 0.0;
-        for (int i = 0; i < N; i++)
-            c += fabs(A[i][j]);
-        norm = fmax(norm, c);
-    }
+    const double norm = norm1(A);
     /* B = A / 2^s with ||B|| <= 4 (at least one doubling: phi(A/2) is a by-product) */
     int s = 1;
     while (norm > ldexp(4.0, s))
@@ -154,25 +165,40 @@ int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++)
             B[i][j] = A[i][j] * scale;
-    /* phi_4(B) = sum_(i < 24) B^i / (i + 4)!, Paterson-Stockmeyer in B^4: 8 products, one
-     * doubling (5) less than degree 19 with ||B|| <= 2 would need; the rest is below
-     * 1.2 4^24 / 28! ~ 1.1e-15 (phi_4(0) = 1/24) */
     mat_mul(B2, B, B);
     mat_mul(B3, B2, B);
     mat_mul(B4, B2, B2);
+    /* phi_4(B) = sum_(i <= 4 q + 3) B^i / (i + 4)!, Paterson-Stockmeyer in B^4: 3 + q products.
+     * The degree from the powers' norms (||B^i|| <= ||B^4||^(i/4) ||B^(i mod 4)||): the
+     * tail's bound, two blocks of four terms (each next block is ||B^4|| / 1e4 or less of
+     * its predecessor), at most 2^-56 of phi_4(0) = 1/24. The held regime's ||B^4|| is about
+     * 2 where ||B||^4 is 100 to 250, and its degree 15 in place of 23; q = 5 is the degree
+     * for ||B|| <= 4 by the norm alone. */
+    const double n1 = norm1(B), n2 = norm1(B2), n3 = norm1(B3), n4 = norm1(B4);
+    int q = 1;
+    for (; q < 5; q++) {
+        double tail = 0.0, pw = 1.0;
+        for (int j = 0; j <= q + 2; j++, pw *= n4)
+            if (j > q)
+                tail += pw * (inv_fact[4 * j + 4] + inv_fact[4 * j + 5] * n1
+                              + inv_fact[4 * j + 6] * n2 + inv_fact[4 * j + 7] * n3);
+        if (24.0 * tail <= 0x1p-56)
+            break;
+    }
     const double *b1 = &B[0][0], *b2 = &B2[0][0], *b3 = &B3[0][0];
-    double *t = &T[0][0], *u = &U[0][0];
-    for (int q = 5; q >= 0; q--) {
-        const double *c = &inv_fact[4 * q + 4];
+    double *t = &T[0][0];
+    for (int j = q; j >= 0; j--) {
+        const double *c = &inv_fact[4 * j + 4];
         double poly[NN];
         for (int e = 0; e < NN; e++)
             poly[e] = c[1] * b1[e] + c[2] * b2[e] + c[3] * b3[e];
         for (int i = 0; i < N; i++)
             poly[i * N + i] += c[0];
-        if (q == 5) {
+        if (j == q) {
             memcpy(t, poly, sizeof poly);
         } else {
             mat_mul(U, B4, T);
+            const double *u = &U[0][0];
             for (int e = 0; e < NN; e++)
                 t[e] = u[e] + poly[e];
         }

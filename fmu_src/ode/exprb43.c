@@ -14,31 +14,55 @@
 #define N EXPRB_N
 #define NN (N * N)
 
-/* r = a b (r distinct from a and b): 21 to 26 of them per step, half the phi functions' cost;
- * with an even state length in pairs of GCC's vector extension (gcc -O2 does not vectorise
- * the plain loop) */
+/* r = w (a b + c), c NULL for none (r distinct from a and b; r may be c): 21 to 26 of them
+ * per step, half the phi functions' cost; with an even state length two rows at a time in
+ * pairs of GCC's vector extension (each pair of b loaded once for both rows; gcc -O2 does not
+ * vectorise the plain loop), c and w folded into the accumulators' start and store */
 #if (defined(__GNUC__) || defined(__clang__)) && N % 2 == 0
 typedef double Pair __attribute__((vector_size(16)));
-static inline void mat_mul(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b)
+static inline __attribute__((always_inline)) void mat_fma_(ExprbMatrix r, ExprbMatrix a,
+                                                           ExprbMatrix b, ExprbMatrix c,
+                                                           double w)
 {
-    for (int i = 0; i < N; i++) {
-        Pair acc[N / 2];
-        memset(acc, 0, sizeof acc);
+    for (int i = 0; i < N; i += 2) {
+        Pair acc0[N / 2], acc1[N / 2];
+        memset(acc0, 0, sizeof acc0);
+        memset(acc1, 0, sizeof acc1);
         SMALL_UNROLL
         for (int k = 0; k < N; k++) {
-            const Pair x = {a[i][k], a[i][k]};
+            const Pair x0 = {a[i][k], a[i][k]}, x1 = {a[i + 1][k], a[i + 1][k]};
             SMALL_UNROLL
             for (int j = 0; j < N / 2; j++) {
                 Pair b_kj;
                 memcpy(&b_kj, &b[k][2 * j], sizeof b_kj);
-                acc[j] += x * b_kj;
+                acc0[j] += x0 * b_kj;
+                acc1[j] += x1 * b_kj;
             }
         }
-        memcpy(r[i], acc, sizeof acc);
+        if (c) {
+            Pair c0[N / 2], c1[N / 2];
+            memcpy(c0, c[i], sizeof c0);
+            memcpy(c1, c[i + 1], sizeof c1);
+            SMALL_UNROLL
+            for (int j = 0; j < N / 2; j++) {
+                acc0[j] += c0[j];
+                acc1[j] += c1[j];
+            }
+        }
+        if (w != 1.0) {
+            SMALL_UNROLL
+            for (int j = 0; j < N / 2; j++) {
+                acc0[j] *= w;
+                acc1[j] *= w;
+            }
+        }
+        memcpy(r[i], acc0, sizeof acc0);
+        memcpy(r[i + 1], acc1, sizeof acc1);
     }
 }
 #else
-static void mat_mul(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b)
+static inline void mat_fma_(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c,
+                            double w)
 {
     for (int i = 0; i < N; i++) {
         double row[N] = {0};
@@ -49,10 +73,27 @@ static void mat_mul(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b)
             for (int j = 0; j < N; j++)
                 row[j] += x * b[k][j];
         }
-        memcpy(r[i], row, sizeof row);
+        SMALL_UNROLL
+        for (int j = 0; j < N; j++)
+            r[i][j] = (c ? row[j] + c[i][j] : row[j]) * w;
     }
 }
 #endif
+
+static void mat_mul(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b)
+{
+    mat_fma_(r, a, b, NULL, 1.0);
+}
+
+static void mat_fma(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c)
+{
+    mat_fma_(r, a, b, c, 1.0);
+}
+
+static void mat_fma_scaled(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c, double w)
+{
+    mat_fma_(r, a, b, c, w);
+}
 
 /* 2^e for |e| < 1000, and the exponent of x (x = m 2^e, 0.5 <= m < 1, x > 0 normal), without
  * libm's calls (the balancing asks for them at every row of every sweep) */
@@ -98,6 +139,22 @@ static void mat_vec(double *r, ExprbMatrix a, const double *v)
     }
 }
 
+/* r = D a D^-1 v for a balanced a (d = D, dinv = D^-1): the same bits as the product with the
+ * unbalanced matrix, each term scaled by the same power of two, for 2 N multiplications in
+ * place of N^2 */
+static void mat_vec_d(double *r, ExprbMatrix a, const double *v, const double *d,
+                      const double *dinv)
+{
+    double vs[N];
+    SMALL_UNROLL
+    for (int j = 0; j < N; j++)
+        vs[j] = v[j] * dinv[j];
+    mat_vec(r, a, vs);
+    SMALL_UNROLL
+    for (int i = 0; i < N; i++)
+        r[i] *= d[i];
+}
+
 /* Balancing by powers of two (exact): A becomes D^-1 A D with rows and columns of similar
  * 1-norms; d holds D. The held regime's h J spans 2.3e5 in 1-norm at 1 ms, balanced 15.8,
  * which saves most of the scaling and squaring's doublings. */
@@ -133,9 +190,9 @@ static void balance(ExprbMatrix A, double *d)
     }
 }
 
-int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
-{
-    static const double inv_fact[36] = {  /* 1 / k! */
+/* 1 / k! */
+static const double inv_fact[36] = {
+  /* 1 / k! */
         1, 1, 0.5, 0.16666666666666666, 0.041666666666666664, 0.0083333333333333332,
         0.0013888888888888889, 0.00019841269841269841, 2.4801587301587302e-05,
         2.7557319223985893e-06, 2.7557319223985888e-07, 2.505210838544172e-08,
@@ -147,12 +204,22 @@ int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
         9.183689863795546e-29, 3.279889237069838e-30, 1.1309962886447716e-31,
         3.7699876288159054e-33, 1.216125041553518e-34, 3.8003907548547434e-36,
         1.151633562077195e-37, 3.387157535521162e-39, 9.67759295863189e-41};
+
+/* phi_k of D^-1 A0 D (D from the balancing, into d) into P[k] for k = 1, 3, 4, and k = 2 if
+ * need2; phi_1, phi_2 of its half into Ph[1], Ph[2]. Returns 0, or -1 if A0 is not finite. */
+#if defined(__GNUC__) || defined(__clang__)
+__attribute__((noinline))  /* (bench instructions counts it by its name) */
+#endif
+static int exprb43_phi_balanced(ExprbMatrix A0, int need2, ExprbMatrix P[5], ExprbMatrix Ph[3],
+                                double *d)
+{
     ExprbMatrix A;
-    double d[N];
     const double *a0 = &A0[0][0];
+    double nan_sum = 0.0;  /* 0 x is 0 for finite x, NaN for inf and NaN */
     for (int e = 0; e < NN; e++)
-        if (!isfinite(a0[e]))
-            return -1;
+        nan_sum += 0.0 * a0[e];
+    if (nan_sum != 0.0)
+        return -1;
     memcpy(A, A0, sizeof A);
     balance(A, d);
     const double norm = norm1(A);
@@ -160,7 +227,8 @@ int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
     int s = 1;
     while (norm > ldexp(4.0, s))
         s++;
-    ExprbMatrix B, B2, B3, B4, T, U;
+    ExprbMatrix B, B2, B3, B4, T, buf[2][5];
+    ExprbMatrix *cur = buf[0], *nxt = buf[1];
     const double scale = ldexp(1.0, -s);  /* (s may exceed pow2's range for a huge h J) */
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++)
@@ -172,8 +240,8 @@ int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
      * The degree from the powers' norms (||B^i|| <= ||B^4||^(i/4) ||B^(i mod 4)||): the
      * tail's bound, two blocks of four terms (each next block is ||B^4|| / 1e4 or less of
      * its predecessor), at most 2^-56 of phi_4(0) = 1/24. The held regime's ||B^4|| is about
-     * 2 where ||B||^4 is 100 to 250, and its degree 15 in place of 23; q = 5 is the degree
-     * for ||B|| <= 4 by the norm alone. */
+     * 12 where ||B||^4 is 30, and its degree 19 in place of 23; q = 5 is the degree for
+     * ||B|| <= 4 by the norm alone. */
     const double n1 = norm1(B), n2 = norm1(B2), n3 = norm1(B3), n4 = norm1(B4);
     int q = 1;
     for (; q < 5; q++) {
@@ -186,56 +254,66 @@ int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
             break;
     }
     const double *b1 = &B[0][0], *b2 = &B2[0][0], *b3 = &B3[0][0];
-    double *t = &T[0][0];
+    /* the Horner steps alternate between T and cur[4], ending in cur[4] */
+    double(*t)[N] = q % 2 == 0 ? cur[4] : T, (*u)[N] = q % 2 == 0 ? T : cur[4];
     for (int j = q; j >= 0; j--) {
         const double *c = &inv_fact[4 * j + 4];
-        double poly[NN];
+        double *poly = j == q ? &t[0][0] : &u[0][0];
         for (int e = 0; e < NN; e++)
             poly[e] = c[1] * b1[e] + c[2] * b2[e] + c[3] * b3[e];
         for (int i = 0; i < N; i++)
             poly[i * N + i] += c[0];
-        if (j == q) {
-            memcpy(t, poly, sizeof poly);
-        } else {
-            mat_mul(U, B4, T);
-            const double *u = &U[0][0];
-            for (int e = 0; e < NN; e++)
-                t[e] = u[e] + poly[e];
+        if (j < q) {
+            mat_fma(u, B4, t, u);  /* u = B^4 t + poly */
+            double(*swap)[N] = t;
+            t = u;
+            u = swap;
         }
     }
-    memcpy(P[4], T, sizeof T);
     for (int k = 3; k >= 0; k--) {  /* phi_k = B phi_(k+1) + I / k! */
-        mat_mul(P[k], B, P[k + 1]);
+        mat_mul(cur[k], B, cur[k + 1]);
         for (int i = 0; i < N; i++)
-            P[k][i][i] += inv_fact[k];
+            cur[k][i][i] += inv_fact[k];
     }
-    /* doublings: phi_k(2B) = 2^-k (phi_0(B) phi_k(B) + sum_(j=1..k) phi_j(B) / (k-j)!) */
+    /* doublings: phi_k(2B) = 2^-k (phi_0(B) phi_k(B) + sum_(j=1..k) phi_j(B) / (k-j)!); the
+     * last one straight into P, without phi_0 (and phi_2 unless asked for) */
     for (int level = 0; level < s; level++) {
-        /* the last doubling: the method needs phi_1 to phi_4, not phi_0 */
         const int last = level == s - 1;
-        if (last)
-            memcpy(Ph[1], P[1], 2 * sizeof(ExprbMatrix));
-        ExprbMatrix R[5];
-        for (int k = last; k <= 4; k++)
-            mat_mul(R[k], P[0], P[k]);
+        if (last) {
+            nxt = P;
+            memcpy(Ph[1], cur[1], sizeof(ExprbMatrix));
+            if (need2)
+                memcpy(Ph[2], cur[2], sizeof(ExprbMatrix));
+        }
         for (int k = 4; k >= 1; k--) {
-            double *pk = &P[k][0][0];
-            const double *rk = &R[k][0][0], w = 1.0 / (double)(1 << k);
-            double acc[NN];
-            for (int e = 0; e < NN; e++)
-                acc[e] = rk[e] + pk[e];
+            if (last && k == 2 && !need2)
+                continue;
+            double *acc = &nxt[k][0][0];
+            const double *pk = &cur[k][0][0];
+            memcpy(acc, pk, sizeof(ExprbMatrix));
             for (int j = 1; j < k; j++) {
-                const double c = inv_fact[k - j], *pj = &P[j][0][0];
+                const double c = inv_fact[k - j], *pj = &cur[j][0][0];
                 for (int e = 0; e < NN; e++)
                     acc[e] += c * pj[e];
             }
-            for (int e = 0; e < NN; e++)
-                pk[e] = acc[e] * w;
+            mat_fma_scaled(nxt[k], cur[0], cur[k], nxt[k], 1.0 / (double)(1 << k));
         }
-        if (!last)
-            memcpy(P[0], R[0], sizeof(ExprbMatrix));
+        if (!last) {
+            mat_mul(nxt[0], cur[0], cur[0]);
+            ExprbMatrix *swap = cur;
+            cur = nxt;
+            nxt = swap;
+        }
     }
-    /* undo the balancing, phi(A0) = D phi(A) D^-1, where the method uses them */
+    return 0;
+}
+
+int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
+{
+    double d[N];
+    if (exprb43_phi_balanced(A0, 1, P, Ph, d) != 0)
+        return -1;
+    /* undo the balancing, phi(A0) = D phi(A) D^-1 */
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++) {
             const double ratio = d[i] / d[j];
@@ -251,20 +329,30 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
                 const double *f0, ExprbMatrix J, const double *ft, const double *ewt,
                 double *y_new, double *err)
 {
-    ExprbMatrix hJ, P[5], Ph[5];
+    ExprbMatrix hJ, P[5], Ph[3];
+    double d[N], dinv[N];
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++)
             hJ[i][j] = h * J[i][j];
-    if (exprb43_phi(hJ, P, Ph) != 0)
+    /* phi_2 only where f moves with t (an exactly zero ft leaves q zero either way) */
+    int has_ft = 0;
+    for (int i = 0; i < N; i++)
+        has_ft |= ft[i] != 0.0;
+    if (exprb43_phi_balanced(hJ, has_ft, P, Ph, d) != 0)
         return 1;
+    for (int i = 0; i < N; i++)
+        dinv[i] = 1.0 / d[i];  /* (powers of two: exact) */
     /* the non-autonomous form: the linear part in t too (f_t = ft), else the remainders
      * carry an O(h) term wherever f moves with t and the method is of order 1.
      * Stages U2 = y + h/2 phi_1(hJ/2) f0 + (h/2)^2 phi_2(hJ/2) ft,
      * U3 = y + h phi_1(hJ) (f0 + D2) + h^2 phi_2(hJ) ft, with the nonlinear remainders
      * D = f(t + c h, U) - f0 - J (U - y) - c h ft */
     double v[N], u[N], dy[N], g[N], jd[N], d2[N], d3[N], q[N];
-    mat_vec(v, Ph[1], f0);
-    mat_vec(q, Ph[2], ft);
+    mat_vec_d(v, Ph[1], f0, d, dinv);
+    if (has_ft)
+        mat_vec_d(q, Ph[2], ft, d, dinv);
+    else
+        memset(q, 0, sizeof q);
     for (int i = 0; i < N; i++) {
         u[i] = y[i] + 0.5 * h * v[i] + 0.25 * h * h * q[i];
         dy[i] = u[i] - y[i];
@@ -277,8 +365,9 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
         d2[i] = g[i] - f0[i] - jd[i] - 0.5 * h * ft[i];
         v[i] = f0[i] + d2[i];
     }
-    mat_vec(jd, P[1], v);
-    mat_vec(q, P[2], ft);
+    mat_vec_d(jd, P[1], v, d, dinv);
+    if (has_ft)
+        mat_vec_d(q, P[2], ft, d, dinv);
     for (int i = 0; i < N; i++) {
         u[i] = y[i] + h * jd[i] + h * h * q[i];
         dy[i] = u[i] - y[i];
@@ -297,9 +386,9 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
         w3[i] = 16.0 * d2[i] - 2.0 * d3[i];
         w4[i] = 12.0 * (d3[i] - 4.0 * d2[i]);
     }
-    mat_vec(base, P[1], f0);
-    mat_vec(p3, P[3], w3);
-    mat_vec(p4, P[4], w4);
+    mat_vec_d(base, P[1], f0, d, dinv);
+    mat_vec_d(p3, P[3], w3, d, dinv);
+    mat_vec_d(p4, P[4], w4, d, dinv);
     double sum = 0.0;
     for (int i = 0; i < N; i++) {
         y_new[i] = y[i] + h * (base[i] + p3[i] + p4[i]) + h * h * q[i];

@@ -26,8 +26,6 @@ static inline __attribute__((always_inline)) void mat_fma_(ExprbMatrix r, ExprbM
 {
     for (int i = 0; i < N; i += 2) {
         Pair acc0[N / 2], acc1[N / 2];
-        memset(acc0, 0, sizeof acc0);
-        memset(acc1, 0, sizeof acc1);
         SMALL_UNROLL
         for (int k = 0; k < N; k++) {
             const Pair x0 = {a[i][k], a[i][k]}, x1 = {a[i + 1][k], a[i + 1][k]};
@@ -35,29 +33,31 @@ static inline __attribute__((always_inline)) void mat_fma_(ExprbMatrix r, ExprbM
             for (int j = 0; j < N / 2; j++) {
                 Pair b_kj;
                 memcpy(&b_kj, &b[k][2 * j], sizeof b_kj);
-                acc0[j] += x0 * b_kj;
-                acc1[j] += x1 * b_kj;
+                if (k == 0) {  /* (no zeros to add to) */
+                    acc0[j] = x0 * b_kj;
+                    acc1[j] = x1 * b_kj;
+                } else {
+                    acc0[j] += x0 * b_kj;
+                    acc1[j] += x1 * b_kj;
+                }
             }
         }
-        if (c) {
-            Pair c0[N / 2], c1[N / 2];
-            memcpy(c0, c[i], sizeof c0);
-            memcpy(c1, c[i + 1], sizeof c1);
-            SMALL_UNROLL
-            for (int j = 0; j < N / 2; j++) {
-                acc0[j] += c0[j];
-                acc1[j] += c1[j];
+        SMALL_UNROLL
+        for (int j = 0; j < N / 2; j++) {
+            if (c) {
+                Pair c0, c1;
+                memcpy(&c0, &c[i][2 * j], sizeof c0);
+                memcpy(&c1, &c[i + 1][2 * j], sizeof c1);
+                acc0[j] += c0;
+                acc1[j] += c1;
             }
-        }
-        if (w != 1.0) {
-            SMALL_UNROLL
-            for (int j = 0; j < N / 2; j++) {
+            if (w != 1.0) {
                 acc0[j] *= w;
                 acc1[j] *= w;
             }
+            memcpy(&r[i][2 * j], &acc0[j], sizeof acc0[j]);
+            memcpy(&r[i + 1][2 * j], &acc1[j], sizeof acc1[j]);
         }
-        memcpy(r[i], acc0, sizeof acc0);
-        memcpy(r[i + 1], acc1, sizeof acc1);
     }
 }
 #else
@@ -139,22 +139,6 @@ static void mat_vec(double *r, ExprbMatrix a, const double *v)
     }
 }
 
-/* r = D a D^-1 v for a balanced a (d = D, dinv = D^-1): the same bits as the product with the
- * unbalanced matrix, each term scaled by the same power of two, for 2 N multiplications in
- * place of N^2 */
-static void mat_vec_d(double *r, ExprbMatrix a, const double *v, const double *d,
-                      const double *dinv)
-{
-    double vs[N];
-    SMALL_UNROLL
-    for (int j = 0; j < N; j++)
-        vs[j] = v[j] * dinv[j];
-    mat_vec(r, a, vs);
-    SMALL_UNROLL
-    for (int i = 0; i < N; i++)
-        r[i] *= d[i];
-}
-
 /* Balancing by powers of two (exact): A becomes D^-1 A D with rows and columns of similar
  * 1-norms; d holds D. The held regime's h J spans 2.3e5 in 1-norm at 1 ms, balanced 15.8,
  * which saves most of the scaling and squaring's doublings. */
@@ -205,13 +189,31 @@ static const double inv_fact[36] = {
         3.7699876288159054e-33, 1.216125041553518e-34, 3.8003907548547434e-36,
         1.151633562077195e-37, 3.387157535521162e-39, 9.67759295863189e-41};
 
-/* phi_k of D^-1 A0 D (D from the balancing, into d) into P[k] for k = 1, 3, 4, and k = 2 if
- * need2; phi_1, phi_2 of its half into Ph[1], Ph[2]. Returns 0, or -1 if A0 is not finite. */
+/* phi_k(z) = 2^-k (phi_0(z/2) phi_k(z/2) + sum_(j=1..k) phi_j(z/2) / (k-j)!), for k = 1..4
+ * and, with with0, phi_0(z) = phi_0(z/2)^2: of cur's matrices into nxt's */
+static void phi_double(ExprbMatrix nxt[5], ExprbMatrix cur[5], int with0)
+{
+    for (int k = 4; k >= 1; k--) {
+        double *acc = &nxt[k][0][0];
+        memcpy(acc, cur[k], sizeof(ExprbMatrix));
+        for (int j = 1; j < k; j++) {
+            const double c = inv_fact[k - j], *pj = &cur[j][0][0];
+            for (int e = 0; e < NN; e++)
+                acc[e] += c * pj[e];
+        }
+        mat_fma_scaled(nxt[k], cur[0], cur[k], nxt[k], 1.0 / (double)(1 << k));
+    }
+    if (with0)
+        mat_mul(nxt[0], cur[0], cur[0]);
+}
+
+/* phi_0..phi_4 of the half of D^-1 A0 D (D from the balancing, into d) into H: the matrices
+ * of the first stage; exprb43_try takes the last doubling on its vectors. Returns 0, or -1
+ * if A0 is not finite. */
 #if defined(__GNUC__) || defined(__clang__)
 __attribute__((noinline))  /* (bench instructions counts it by its name) */
 #endif
-static int exprb43_phi_balanced(ExprbMatrix A0, int need2, ExprbMatrix P[5], ExprbMatrix Ph[3],
-                                double *d)
+static int exprb43_phi_balanced(ExprbMatrix A0, ExprbMatrix H[5], double *d)
 {
     ExprbMatrix A;
     const double *a0 = &A0[0][0];
@@ -227,8 +229,9 @@ static int exprb43_phi_balanced(ExprbMatrix A0, int need2, ExprbMatrix P[5], Exp
     int s = 1;
     while (norm > ldexp(4.0, s))
         s++;
-    ExprbMatrix B, B2, B3, B4, T, buf[2][5];
-    ExprbMatrix *cur = buf[0], *nxt = buf[1];
+    ExprbMatrix B, B2, B3, B4, T, other[5];
+    /* s - 1 doublings in the matrices, alternating between H and other, ending in H */
+    ExprbMatrix *cur = (s - 1) % 2 == 0 ? H : other, *nxt = (s - 1) % 2 == 0 ? other : H;
     const double scale = ldexp(1.0, -s);  /* (s may exceed pow2's range for a huge h J) */
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++)
@@ -275,35 +278,11 @@ static int exprb43_phi_balanced(ExprbMatrix A0, int need2, ExprbMatrix P[5], Exp
         for (int i = 0; i < N; i++)
             cur[k][i][i] += inv_fact[k];
     }
-    /* doublings: phi_k(2B) = 2^-k (phi_0(B) phi_k(B) + sum_(j=1..k) phi_j(B) / (k-j)!); the
-     * last one straight into P, without phi_0 (and phi_2 unless asked for) */
-    for (int level = 0; level < s; level++) {
-        const int last = level == s - 1;
-        if (last) {
-            nxt = P;
-            memcpy(Ph[1], cur[1], sizeof(ExprbMatrix));
-            if (need2)
-                memcpy(Ph[2], cur[2], sizeof(ExprbMatrix));
-        }
-        for (int k = 4; k >= 1; k--) {
-            if (last && k == 2 && !need2)
-                continue;
-            double *acc = &nxt[k][0][0];
-            const double *pk = &cur[k][0][0];
-            memcpy(acc, pk, sizeof(ExprbMatrix));
-            for (int j = 1; j < k; j++) {
-                const double c = inv_fact[k - j], *pj = &cur[j][0][0];
-                for (int e = 0; e < NN; e++)
-                    acc[e] += c * pj[e];
-            }
-            mat_fma_scaled(nxt[k], cur[0], cur[k], nxt[k], 1.0 / (double)(1 << k));
-        }
-        if (!last) {
-            mat_mul(nxt[0], cur[0], cur[0]);
-            ExprbMatrix *swap = cur;
-            cur = nxt;
-            nxt = swap;
-        }
+    for (int level = 1; level < s; level++) {
+        phi_double(nxt, cur, 1);
+        ExprbMatrix *swap = cur;
+        cur = nxt;
+        nxt = swap;
     }
     return 0;
 }
@@ -311,8 +290,9 @@ static int exprb43_phi_balanced(ExprbMatrix A0, int need2, ExprbMatrix P[5], Exp
 int exprb43_phi(ExprbMatrix A0, ExprbMatrix P[5], ExprbMatrix Ph[5])
 {
     double d[N];
-    if (exprb43_phi_balanced(A0, 1, P, Ph, d) != 0)
+    if (exprb43_phi_balanced(A0, Ph, d) != 0)
         return -1;
+    phi_double(P, Ph, 0);
     /* undo the balancing, phi(A0) = D phi(A) D^-1 */
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++) {
@@ -329,32 +309,46 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
                 const double *f0, ExprbMatrix J, const double *ft, const double *ewt,
                 double *y_new, double *err)
 {
-    ExprbMatrix hJ, P[5], Ph[3];
+    /* H = phi_k(B), B = D^-1 (h J / 2) D balanced: phi_k(h J / 2) x = D H_k D^-1 x, and
+     * phi_k(h J) x by the doubling formula on vectors, phi_k(2B) x = 2^-k (H_0 H_k x
+     * + sum_(j=1..k) H_j x / (k-j)!), two to five products with a vector in place of a
+     * product of matrices per phi function. Vectors in the balanced frame (D^-1 x) end in s. */
+    ExprbMatrix hJ, H[5];
     double d[N], dinv[N];
     for (int i = 0; i < N; i++)
         for (int j = 0; j < N; j++)
             hJ[i][j] = h * J[i][j];
-    /* phi_2 only where f moves with t (an exactly zero ft leaves q zero either way) */
-    int has_ft = 0;
-    for (int i = 0; i < N; i++)
-        has_ft |= ft[i] != 0.0;
-    if (exprb43_phi_balanced(hJ, has_ft, P, Ph, d) != 0)
+    if (exprb43_phi_balanced(hJ, H, d) != 0)
         return 1;
-    for (int i = 0; i < N; i++)
+    /* the terms in ft only where f moves with t (an exactly zero ft leaves them zero) */
+    int has_ft = 0;
+    for (int i = 0; i < N; i++) {
         dinv[i] = 1.0 / d[i];  /* (powers of two: exact) */
+        has_ft |= ft[i] != 0.0;
+    }
     /* the non-autonomous form: the linear part in t too (f_t = ft), else the remainders
      * carry an O(h) term wherever f moves with t and the method is of order 1.
      * Stages U2 = y + h/2 phi_1(hJ/2) f0 + (h/2)^2 phi_2(hJ/2) ft,
      * U3 = y + h phi_1(hJ) (f0 + D2) + h^2 phi_2(hJ) ft, with the nonlinear remainders
      * D = f(t + c h, U) - f0 - J (U - y) - c h ft */
-    double v[N], u[N], dy[N], g[N], jd[N], d2[N], d3[N], q[N];
-    mat_vec_d(v, Ph[1], f0, d, dinv);
-    if (has_ft)
-        mat_vec_d(q, Ph[2], ft, d, dinv);
-    else
-        memset(q, 0, sizeof q);
+    double fs[N], a1[N], fts[N], g2[N], q[N] = {0}, q_half[N] = {0};
+    double u[N], dy[N], g[N], jd[N], d2[N], d3[N], vs[N], x[N], z[N];
+    for (int i = 0; i < N; i++)
+        fs[i] = f0[i] * dinv[i];
+    mat_vec(a1, H[1], fs);
+    if (has_ft) {  /* q_half = phi_2(hJ/2) ft, q = phi_2(hJ) ft */
+        for (int i = 0; i < N; i++)
+            fts[i] = ft[i] * dinv[i];
+        mat_vec(g2, H[2], fts);
+        mat_vec(x, H[0], g2);
+        mat_vec(z, H[1], fts);
+        for (int i = 0; i < N; i++) {
+            q_half[i] = d[i] * g2[i];
+            q[i] = d[i] * (0.25 * (x[i] + z[i] + g2[i]));
+        }
+    }
     for (int i = 0; i < N; i++) {
-        u[i] = y[i] + 0.5 * h * v[i] + 0.25 * h * h * q[i];
+        u[i] = y[i] + 0.5 * h * (d[i] * a1[i]) + 0.25 * h * h * q_half[i];
         dy[i] = u[i] - y[i];
     }
     int flag = rhs(t + 0.5 * h, u, g, user);
@@ -363,13 +357,13 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
     mat_vec(jd, J, dy);
     for (int i = 0; i < N; i++) {
         d2[i] = g[i] - f0[i] - jd[i] - 0.5 * h * ft[i];
-        v[i] = f0[i] + d2[i];
+        vs[i] = (f0[i] + d2[i]) * dinv[i];
     }
-    mat_vec_d(jd, P[1], v, d, dinv);
-    if (has_ft)
-        mat_vec_d(q, P[2], ft, d, dinv);
+    /* phi_1(hJ) (f0 + D2) = D (H_0 z + z) / 2, z = H_1 vs */
+    mat_vec(z, H[1], vs);
+    mat_vec(x, H[0], z);
     for (int i = 0; i < N; i++) {
-        u[i] = y[i] + h * jd[i] + h * h * q[i];
+        u[i] = y[i] + h * (d[i] * (0.5 * (x[i] + z[i]))) + h * h * q[i];
         dy[i] = u[i] - y[i];
     }
     flag = rhs(t + h, u, g, user);
@@ -378,20 +372,33 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
     mat_vec(jd, J, dy);
     for (int i = 0; i < N; i++)
         d3[i] = g[i] - f0[i] - jd[i] - h * ft[i];
-    /* y_new = y + h (phi_1 f0 + phi_3 (16 D2 - 2 D3) + phi_4 (-48 D2 + 12 D3))
-     * + h^2 phi_2 ft (q still holds phi_2(hJ) ft); the order-3
-     * solution leaves out the phi_4 term, which is the error estimate */
-    double w3[N], w4[N], base[N], p3[N], p4[N];
+    /* y_new = y + h (phi_1 f0 + phi_3 (16 D2 - 2 D3) + phi_4 (-48 D2 + 12 D3)) + h^2 phi_2 ft
+     * (all of hJ); the order-3 solution leaves out the phi_4 term, which is the error
+     * estimate. phi_4 w4 = D (H_0 e + H_1 w4/6 + H_2 w4/2 + H_3 w4 + e) / 16, e = H_4 w4;
+     * phi_1 f0 + phi_3 w3 = D (H_0 (a1/2 + b/8) + a1/2 + (H_1 w3/2 + H_2 w3 + b) / 8),
+     * a1 = H_1 f0 (the first stage's), b = H_3 w3 */
+    double w3[N], w4[N], e4[N], b3[N], r1[N], r2[N], r3[N], p4[N], c0[N], base[N];
     for (int i = 0; i < N; i++) {
-        w3[i] = 16.0 * d2[i] - 2.0 * d3[i];
-        w4[i] = 12.0 * (d3[i] - 4.0 * d2[i]);
+        w3[i] = (16.0 * d2[i] - 2.0 * d3[i]) * dinv[i];
+        w4[i] = (12.0 * (d3[i] - 4.0 * d2[i])) * dinv[i];
     }
-    mat_vec_d(base, P[1], f0, d, dinv);
-    mat_vec_d(p3, P[3], w3, d, dinv);
-    mat_vec_d(p4, P[4], w4, d, dinv);
+    mat_vec(e4, H[4], w4);
+    mat_vec(x, H[0], e4);
+    mat_vec(r1, H[1], w4);
+    mat_vec(r2, H[2], w4);
+    mat_vec(r3, H[3], w4);
+    mat_vec(b3, H[3], w3);
+    for (int i = 0; i < N; i++) {
+        p4[i] = d[i] * (0.0625 * (x[i] + r1[i] * (1.0 / 6.0) + 0.5 * r2[i] + r3[i] + e4[i]));
+        c0[i] = 0.5 * a1[i] + 0.125 * b3[i];
+    }
+    mat_vec(x, H[0], c0);
+    mat_vec(r1, H[1], w3);
+    mat_vec(r2, H[2], w3);
     double sum = 0.0;
     for (int i = 0; i < N; i++) {
-        y_new[i] = y[i] + h * (base[i] + p3[i] + p4[i]) + h * h * q[i];
+        base[i] = d[i] * (x[i] + 0.5 * a1[i] + 0.125 * (0.5 * r1[i] + r2[i] + b3[i]));
+        y_new[i] = y[i] + h * (base[i] + p4[i]) + h * h * q[i];
         const double e = h * p4[i] * ewt[i];
         sum += e * e;
     }

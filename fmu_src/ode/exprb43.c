@@ -112,15 +112,35 @@ static int exponent_of(double x)
     return (int)((bits >> 52) & 0x7ff) - 1022;
 }
 
-/* the 1-norm (column sums row by row: the loop over j vectorises) */
+/* the 1-norm: column sums row by row, in pairs where the products are (5 a call) */
 static double norm1(ExprbMatrix a)
 {
-    double c[N] = {0}, norm = 0.0;
+    double c[N], norm = 0.0;
+#if (defined(__GNUC__) || defined(__clang__)) && N % 2 == 0
+    typedef long long Bits __attribute__((vector_size(16)));
+    const Bits magnitude = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+    Pair sum[N / 2];
+    SMALL_UNROLL
+    for (int i = 0; i < N; i++)
+        SMALL_UNROLL
+        for (int j = 0; j < N / 2; j++) {
+            Bits x;
+            memcpy(&x, &a[i][2 * j], sizeof x);
+            x &= magnitude;
+            Pair ax;
+            memcpy(&ax, &x, sizeof ax);
+            sum[j] = i == 0 ? ax : sum[j] + ax;
+        }
+    memcpy(c, sum, sizeof c);
+#else
+    for (int j = 0; j < N; j++)
+        c[j] = 0.0;
     SMALL_UNROLL
     for (int i = 0; i < N; i++)
         SMALL_UNROLL
         for (int j = 0; j < N; j++)
             c[j] += fabs(a[i][j]);
+#endif
     SMALL_UNROLL
     for (int j = 0; j < N; j++)
         norm = c[j] > norm ? c[j] : norm;
@@ -141,12 +161,17 @@ static void mat_vec(double *r, ExprbMatrix a, const double *v)
 
 /* Balancing by powers of two (exact): A becomes D^-1 A D with rows and columns of similar
  * 1-norms; d holds D. The held regime's h J spans 2.3e5 in 1-norm at 1 ms, balanced 15.8,
- * which saves most of the scaling and squaring's doublings. */
+ * which saves most of the scaling and squaring's doublings. The phi functions' arithmetic
+ * commutes exactly with such a scaling (every term of every sum scaled by the same power
+ * of two), so the balancing moves only the norms that choose the doublings and the degree:
+ * one sweep, where on the held sine's h J the later ones (up to 8 before) changed neither
+ * and cost 850 Ir a call. */
+#define BALANCE_SWEEPS 1
 static void balance(ExprbMatrix A, double *d)
 {
     for (int i = 0; i < N; i++)
         d[i] = 1.0;
-    for (int sweep = 0, done = 0; !done && sweep < 8; sweep++) {
+    for (int sweep = 0, done = 0; !done && sweep < BALANCE_SWEEPS; sweep++) {
         done = 1;
         for (int i = 0; i < N; i++) {
             double c = -fabs(A[i][i]), r = c;  /* the off-diagonal sums */

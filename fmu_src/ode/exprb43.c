@@ -147,8 +147,27 @@ static double norm1(ExprbMatrix a)
     return norm;
 }
 
+/* r = a v: 14 to 18 of them per step; in pairs two rows at a time where the products are */
 static void mat_vec(double *r, ExprbMatrix a, const double *v)
 {
+#if (defined(__GNUC__) || defined(__clang__)) && N % 2 == 0
+    Pair vp[N / 2];
+    memcpy(vp, v, sizeof vp);
+    SMALL_UNROLL
+    for (int i = 0; i < N; i += 2) {
+        Pair s0, s1;
+        SMALL_UNROLL
+        for (int j = 0; j < N / 2; j++) {
+            Pair a0, a1;
+            memcpy(&a0, &a[i][2 * j], sizeof a0);
+            memcpy(&a1, &a[i + 1][2 * j], sizeof a1);
+            s0 = j == 0 ? a0 * vp[0] : s0 + a0 * vp[j];
+            s1 = j == 0 ? a1 * vp[0] : s1 + a1 * vp[j];
+        }
+        const Pair lo = {s0[0], s1[0]}, hi = {s0[1], s1[1]}, sum = lo + hi;
+        memcpy(&r[i], &sum, sizeof sum);
+    }
+#else
     SMALL_UNROLL
     for (int i = 0; i < N; i++) {
         double sum = 0.0;
@@ -157,6 +176,7 @@ static void mat_vec(double *r, ExprbMatrix a, const double *v)
             sum += a[i][j] * v[j];
         r[i] = sum;
     }
+#endif
 }
 
 /* Balancing by powers of two (exact): A becomes D^-1 A D with rows and columns of similar

@@ -14,49 +14,40 @@
 #define N EXPRB_N
 #define NN (N * N)
 
-/* r = w (a b + c), c NULL for none (r distinct from a and b; r may be c): 21 to 26 of them
- * per step, half the phi functions' cost; with an even state length two rows at a time in
- * pairs of GCC's vector extension (each pair of b loaded once for both rows; gcc -O2 does not
- * vectorise the plain loop), c and w folded into the accumulators' start and store */
+/* r = w (a b + c), c NULL for none (r distinct from a and b; r may be c): 14 to 25 of them
+ * per step, half the phi functions' cost; with an even state length in pairs of GCC's vector
+ * extension (gcc -O2 does not vectorise the plain loop), unrolled completely (two rows at a
+ * time, each pair of b loaded once for both, took 8 % more instructions: spills), c and w
+ * folded into the stores */
 #if (defined(__GNUC__) || defined(__clang__)) && N % 2 == 0
 typedef double Pair __attribute__((vector_size(16)));
 static inline __attribute__((always_inline)) void mat_fma_(ExprbMatrix r, ExprbMatrix a,
                                                            ExprbMatrix b, ExprbMatrix c,
                                                            double w)
 {
-    for (int i = 0; i < N; i += 2) {
-        Pair acc0[N / 2], acc1[N / 2];
+    SMALL_UNROLL
+    for (int i = 0; i < N; i++) {
+        Pair acc[N / 2];
         SMALL_UNROLL
         for (int k = 0; k < N; k++) {
-            const Pair x0 = {a[i][k], a[i][k]}, x1 = {a[i + 1][k], a[i + 1][k]};
+            const Pair x = {a[i][k], a[i][k]};
             SMALL_UNROLL
             for (int j = 0; j < N / 2; j++) {
                 Pair b_kj;
                 memcpy(&b_kj, &b[k][2 * j], sizeof b_kj);
-                if (k == 0) {  /* (no zeros to add to) */
-                    acc0[j] = x0 * b_kj;
-                    acc1[j] = x1 * b_kj;
-                } else {
-                    acc0[j] += x0 * b_kj;
-                    acc1[j] += x1 * b_kj;
-                }
+                acc[j] = k == 0 ? x * b_kj : acc[j] + x * b_kj;  /* (no zeros to add to) */
             }
         }
         SMALL_UNROLL
         for (int j = 0; j < N / 2; j++) {
             if (c) {
-                Pair c0, c1;
-                memcpy(&c0, &c[i][2 * j], sizeof c0);
-                memcpy(&c1, &c[i + 1][2 * j], sizeof c1);
-                acc0[j] += c0;
-                acc1[j] += c1;
+                Pair cij;
+                memcpy(&cij, &c[i][2 * j], sizeof cij);
+                acc[j] += cij;
             }
-            if (w != 1.0) {
-                acc0[j] *= w;
-                acc1[j] *= w;
-            }
-            memcpy(&r[i][2 * j], &acc0[j], sizeof acc0[j]);
-            memcpy(&r[i + 1][2 * j], &acc1[j], sizeof acc1[j]);
+            if (w != 1.0)
+                acc[j] *= w;
+            memcpy(&r[i][2 * j], &acc[j], sizeof acc[j]);
         }
     }
 }
@@ -287,7 +278,7 @@ static int exprb43_phi_balanced(ExprbMatrix A0, ExprbMatrix H[5], double *d)
     /* phi_4(B) = sum_(i <= 4 q + 3) B^i / (i + 4)!, Paterson-Stockmeyer in B^4: 3 + q products.
      * The degree from the powers' norms (||B^i|| <= ||B^4||^(i/4) ||B^(i mod 4)||): the
      * tail's bound, two blocks of four terms (each next block is ||B^4|| / 1e4 or less of
-     * its predecessor), at most 2^-56 of phi_4(0) = 1/24. The held regime's ||B^4|| is about
+     * its predecessor), at most 2^-53 of phi_4(0) = 1/24. The held regime's ||B^4|| is about
      * 12 where ||B||^4 is 30, and its degree 19 in place of 23; q = 5 is the degree for
      * ||B|| <= 4 by the norm alone. */
     const double n1 = norm1(B), n2 = norm1(B2), n3 = norm1(B3), n4 = norm1(B4);
@@ -298,7 +289,7 @@ static int exprb43_phi_balanced(ExprbMatrix A0, ExprbMatrix H[5], double *d)
             if (j > q)
                 tail += pw * (inv_fact[4 * j + 4] + inv_fact[4 * j + 5] * n1
                               + inv_fact[4 * j + 6] * n2 + inv_fact[4 * j + 7] * n3);
-        if (24.0 * tail <= 0x1p-56)
+        if (24.0 * tail <= 0x1p-53)
             break;
     }
     const double *b1 = &B[0][0], *b2 = &B2[0][0], *b3 = &B3[0][0];

@@ -21,9 +21,40 @@
  * folded into the stores */
 #if (defined(__GNUC__) || defined(__clang__)) && N % 2 == 0
 typedef double Pair __attribute__((vector_size(16)));
+/* the addend of Paterson-Stockmeyer's block, pc[0] I + pc[1] p[0] + pc[2] p[1] + pc[3] p[2],
+ * row i, columns 2j and 2j + 1 */
+static inline __attribute__((always_inline)) Pair poly_pair(ExprbMatrix p[3], const double *pc,
+                                                           int i, int j)
+{
+    Pair p1, p2, p3;
+    memcpy(&p1, &p[0][i][2 * j], sizeof p1);
+    memcpy(&p2, &p[1][i][2 * j], sizeof p2);
+    memcpy(&p3, &p[2][i][2 * j], sizeof p3);
+    Pair sum = pc[1] * p1 + pc[2] * p2 + pc[3] * p3;
+    if (j == i / 2) {
+        const Pair diag = {i % 2 == 0 ? pc[0] : 0.0, i % 2 == 0 ? 0.0 : pc[0]};
+        sum += diag;
+    }
+    return sum;
+}
+
+/* r = the block's polynomial (poly_pair) */
+static void poly_block(ExprbMatrix r, ExprbMatrix p[3], const double *pc)
+{
+    SMALL_UNROLL
+    for (int i = 0; i < N; i++)
+        SMALL_UNROLL
+        for (int j = 0; j < N / 2; j++) {
+            const Pair v = poly_pair(p, pc, i, j);
+            memcpy(&r[i][2 * j], &v, sizeof v);
+        }
+}
+
+/* (with p and pc, the addend is the block's polynomial in place of c) */
 static inline __attribute__((always_inline)) void mat_fma_(ExprbMatrix r, ExprbMatrix a,
                                                            ExprbMatrix b, ExprbMatrix c,
-                                                           double w)
+                                                           double w, ExprbMatrix *p,
+                                                           const double *pc)
 {
     SMALL_UNROLL
     for (int i = 0; i < N; i++) {
@@ -45,6 +76,8 @@ static inline __attribute__((always_inline)) void mat_fma_(ExprbMatrix r, ExprbM
                 memcpy(&cij, &c[i][2 * j], sizeof cij);
                 acc[j] += cij;
             }
+            if (pc)
+                acc[j] += poly_pair(p, pc, i, j);
             if (w != 1.0)
                 acc[j] *= w;
             memcpy(&r[i][2 * j], &acc[j], sizeof acc[j]);
@@ -52,8 +85,21 @@ static inline __attribute__((always_inline)) void mat_fma_(ExprbMatrix r, ExprbM
     }
 }
 #else
+static double poly_elem(ExprbMatrix p[3], const double *pc, int i, int j)
+{
+    const double sum = pc[1] * p[0][i][j] + pc[2] * p[1][i][j] + pc[3] * p[2][i][j];
+    return i == j ? sum + pc[0] : sum;
+}
+
+static void poly_block(ExprbMatrix r, ExprbMatrix p[3], const double *pc)
+{
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++)
+            r[i][j] = poly_elem(p, pc, i, j);
+}
+
 static inline void mat_fma_(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c,
-                            double w)
+                            double w, ExprbMatrix *p, const double *pc)
 {
     for (int i = 0; i < N; i++) {
         double row[N] = {0};
@@ -66,24 +112,26 @@ static inline void mat_fma_(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMa
         }
         SMALL_UNROLL
         for (int j = 0; j < N; j++)
-            r[i][j] = (c ? row[j] + c[i][j] : row[j]) * w;
+            r[i][j] = (c ? row[j] + c[i][j] : pc ? row[j] + poly_elem(p, pc, i, j) : row[j]) * w;
     }
 }
 #endif
 
 static void mat_mul(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b)
 {
-    mat_fma_(r, a, b, NULL, 1.0);
+    mat_fma_(r, a, b, NULL, 1.0, NULL, NULL);
 }
 
-static void mat_fma(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c)
+/* r = a b + the block's polynomial (poly_block) */
+static void mat_fma_poly(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix p[3],
+                         const double *pc)
 {
-    mat_fma_(r, a, b, c, 1.0);
+    mat_fma_(r, a, b, NULL, 1.0, p, pc);
 }
 
 static void mat_fma_scaled(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c, double w)
 {
-    mat_fma_(r, a, b, c, w);
+    mat_fma_(r, a, b, c, w, NULL, NULL);
 }
 
 /* 2^e for |e| < 1000, and the exponent of x (x = m 2^e, 0.5 <= m < 1, x > 0 normal), without
@@ -265,7 +313,8 @@ static int exprb43_phi_balanced(ExprbMatrix A0, ExprbMatrix H[5], double *d)
     int s = 1;
     while (norm > ldexp(4.0, s))
         s++;
-    ExprbMatrix B, B2, B3, B4, T, other[5];
+    ExprbMatrix P3[3], B4, T, other[5];  /* P3: B, B^2, B^3 */
+    double(*B)[N] = P3[0], (*B2)[N] = P3[1], (*B3)[N] = P3[2];
     /* s - 1 doublings in the matrices, alternating between H and other, ending in H */
     ExprbMatrix *cur = (s - 1) % 2 == 0 ? H : other, *nxt = (s - 1) % 2 == 0 ? other : H;
     const double scale = ldexp(1.0, -s);  /* (s may exceed pow2's range for a huge h J) */
@@ -292,22 +341,14 @@ static int exprb43_phi_balanced(ExprbMatrix A0, ExprbMatrix H[5], double *d)
         if (24.0 * tail <= 0x1p-53)
             break;
     }
-    const double *b1 = &B[0][0], *b2 = &B2[0][0], *b3 = &B3[0][0];
     /* the Horner steps alternate between T and cur[4], ending in cur[4] */
     double(*t)[N] = q % 2 == 0 ? cur[4] : T, (*u)[N] = q % 2 == 0 ? T : cur[4];
-    for (int j = q; j >= 0; j--) {
-        const double *c = &inv_fact[4 * j + 4];
-        double *poly = j == q ? &t[0][0] : &u[0][0];
-        for (int e = 0; e < NN; e++)
-            poly[e] = c[1] * b1[e] + c[2] * b2[e] + c[3] * b3[e];
-        for (int i = 0; i < N; i++)
-            poly[i * N + i] += c[0];
-        if (j < q) {
-            mat_fma(u, B4, t, u);  /* u = B^4 t + poly */
-            double(*swap)[N] = t;
-            t = u;
-            u = swap;
-        }
+    poly_block(t, P3, &inv_fact[4 * q + 4]);
+    for (int j = q - 1; j >= 0; j--) {
+        mat_fma_poly(u, B4, t, P3, &inv_fact[4 * j + 4]);  /* u = B^4 t + the block */
+        double(*swap)[N] = t;
+        t = u;
+        u = swap;
     }
     for (int k = 3; k >= 0; k--) {  /* phi_k = B phi_(k+1) + I / k! */
         mat_mul(cur[k], B, cur[k + 1]);

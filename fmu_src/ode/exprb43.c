@@ -129,9 +129,9 @@ static void mat_fma_poly(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatri
     mat_fma_(r, a, b, NULL, 1.0, p, pc);
 }
 
-static void mat_fma_scaled(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c, double w)
+static void mat_fma(ExprbMatrix r, ExprbMatrix a, ExprbMatrix b, ExprbMatrix c)
 {
-    mat_fma_(r, a, b, c, w, NULL, NULL);
+    mat_fma_(r, a, b, c, 1.0, NULL, NULL);
 }
 
 /* 2^e for |e| < 1000, and the exponent of x (x = m 2^e, 0.5 <= m < 1, x > 0 normal), without
@@ -278,14 +278,17 @@ static const double inv_fact[36] = {
 static void phi_double(ExprbMatrix nxt[5], ExprbMatrix cur[5], int with0)
 {
     for (int k = 4; k >= 1; k--) {
+        /* (the product first: the sums in this order are the most accurate measured) */
+        mat_fma(nxt[k], cur[0], cur[k], cur[k]);
         double *acc = &nxt[k][0][0];
-        memcpy(acc, cur[k], sizeof(ExprbMatrix));
         for (int j = 1; j < k; j++) {
             const double c = inv_fact[k - j], *pj = &cur[j][0][0];
             for (int e = 0; e < NN; e++)
                 acc[e] += c * pj[e];
         }
-        mat_fma_scaled(nxt[k], cur[0], cur[k], nxt[k], 1.0 / (double)(1 << k));
+        const double w = 1.0 / (double)(1 << k);
+        for (int e = 0; e < NN; e++)
+            acc[e] *= w;
     }
     if (with0)
         mat_mul(nxt[0], cur[0], cur[0]);
@@ -421,7 +424,7 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
         mat_vec(z, H[1], fts);
         for (int i = 0; i < N; i++) {
             q_half[i] = d[i] * g2[i];
-            q[i] = d[i] * (0.25 * (x[i] + z[i] + g2[i]));
+            q[i] = d[i] * ((x[i] + g2[i] + z[i]) * 0.25);
         }
     }
     for (int i = 0; i < N; i++) {
@@ -440,7 +443,7 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
     mat_vec(z, H[1], vs);
     mat_vec(x, H[0], z);
     for (int i = 0; i < N; i++) {
-        u[i] = y[i] + h * (d[i] * (0.5 * (x[i] + z[i]))) + h * h * q[i];
+        u[i] = y[i] + h * (d[i] * ((x[i] + z[i]) * 0.5)) + h * h * q[i];
         dy[i] = u[i] - y[i];
     }
     flag = rhs(t + h, u, g, user);
@@ -451,10 +454,9 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
         d3[i] = g[i] - f0[i] - jd[i] - h * ft[i];
     /* y_new = y + h (phi_1 f0 + phi_3 (16 D2 - 2 D3) + phi_4 (-48 D2 + 12 D3)) + h^2 phi_2 ft
      * (all of hJ); the order-3 solution leaves out the phi_4 term, which is the error
-     * estimate. phi_4 w4 = D (H_0 e + H_1 w4/6 + H_2 w4/2 + H_3 w4 + e) / 16, e = H_4 w4;
-     * phi_1 f0 + phi_3 w3 = D (H_0 (a1/2 + b/8) + a1/2 + (H_1 w3/2 + H_2 w3 + b) / 8),
-     * a1 = H_1 f0 (the first stage's), b = H_3 w3 */
-    double w3[N], w4[N], e4[N], b3[N], r1[N], r2[N], r3[N], p4[N], c0[N], base[N];
+     * estimate. The sums in the order of the matrices' doubling (phi_double: the product
+     * first), a1 = H_1 f0 the first stage's */
+    double w3[N], w4[N], e4[N], b3[N], r1[N], r2[N], r3[N], x3[N];
     for (int i = 0; i < N; i++) {
         w3[i] = (16.0 * d2[i] - 2.0 * d3[i]) * dinv[i];
         w4[i] = (12.0 * (d3[i] - 4.0 * d2[i])) * dinv[i];
@@ -464,18 +466,19 @@ int exprb43_try(ExprbRhs rhs, void *user, double t, double h, const double *y,
     mat_vec(r1, H[1], w4);
     mat_vec(r2, H[2], w4);
     mat_vec(r3, H[3], w4);
+    double p4[N];
+    for (int i = 0; i < N; i++)
+        p4[i] = d[i] * ((x[i] + e4[i] + inv_fact[3] * r1[i] + 0.5 * r2[i] + r3[i]) * 0.0625);
     mat_vec(b3, H[3], w3);
-    for (int i = 0; i < N; i++) {
-        p4[i] = d[i] * (0.0625 * (x[i] + r1[i] * (1.0 / 6.0) + 0.5 * r2[i] + r3[i] + e4[i]));
-        c0[i] = 0.5 * a1[i] + 0.125 * b3[i];
-    }
-    mat_vec(x, H[0], c0);
+    mat_vec(x3, H[0], b3);
     mat_vec(r1, H[1], w3);
     mat_vec(r2, H[2], w3);
+    mat_vec(x, H[0], a1);
     double sum = 0.0;
     for (int i = 0; i < N; i++) {
-        base[i] = d[i] * (x[i] + 0.5 * a1[i] + 0.125 * (0.5 * r1[i] + r2[i] + b3[i]));
-        y_new[i] = y[i] + h * (base[i] + p4[i]) + h * h * q[i];
+        const double base = d[i] * ((x[i] + a1[i]) * 0.5),
+                     p3 = d[i] * ((x3[i] + b3[i] + 0.5 * r1[i] + r2[i]) * 0.125);
+        y_new[i] = y[i] + h * (base + p3 + p4[i]) + h * h * q[i];
         const double e = h * p4[i] * ewt[i];
         sum += e * e;
     }

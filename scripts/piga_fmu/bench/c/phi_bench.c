@@ -3,8 +3,10 @@
  * numbers on the line ignored), such as the h J the held regime passes it. The reference is
  * the same scaling and squaring in __float128 (||B||_1 <= 1/16, Taylor degree 40: its own
  * error far below double's), so the figures are the kernel's forward errors in the 1-norm.
+ * (exprb43_try takes the last doubling on its vectors; exprb43_phi, measured here, on the
+ * matrices, in the same order of sums.)
  *
- *   gcc -O2 -std=c11 -I<dir of model_config.h> -Ifmu_src/ode -I<sundials include> \
+ *   gcc -O2 -std=c11 -Ifmu_src/piga -Ifmu_src/ode -Ibuild/third_party/linux64/src \
  *       -o phi_bench scripts/piga_fmu/bench/c/phi_bench.c fmu_src/ode/exprb43.c -lm
  *   phi_bench FILE [--repeat R]     (R passes over the file without the reference: for
  *                                    callgrind's count of exprb43_phi) */

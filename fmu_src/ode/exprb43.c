@@ -14,8 +14,9 @@
 #define N EXPRB_N
 #define NN (N * N)
 
-/* r = w (a b + c), c NULL for none (r distinct from a and b; r may be c): 14 to 25 of them
- * per step, half the phi functions' cost; with an even state length in pairs of GCC's vector
+/* r = w (a b + c), c NULL for none (r distinct from a and b; r may be c): 3 + q + 4 a try
+ * (the powers, Paterson-Stockmeyer's steps, phi_3..phi_0; 5 more a further doubling), half
+ * the phi functions' cost; with an even state length in pairs of GCC's vector
  * extension (gcc -O2 does not vectorise the plain loop), unrolled completely (two rows at a
  * time, each pair of b loaded once for both, took 8 % more instructions: spills), c and w
  * folded into the stores */
@@ -258,9 +259,7 @@ static void balance(ExprbMatrix A, double *d)
     }
 }
 
-/* 1 / k! */
-static const double inv_fact[36] = {
-  /* 1 / k! */
+static const double inv_fact[36] = {  /* 1 / k! */
         1, 1, 0.5, 0.16666666666666666, 0.041666666666666664, 0.0083333333333333332,
         0.0013888888888888889, 0.00019841269841269841, 2.4801587301587302e-05,
         2.7557319223985893e-06, 2.7557319223985888e-07, 2.505210838544172e-08,

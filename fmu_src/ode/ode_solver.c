@@ -55,15 +55,18 @@ struct OdeSolver {
     OdeAutonomous autonomous;   /* what the caller knows (ode_solver_set_structure) */
     OdeConstantColumns constant_columns;
     double exp_t, exp_h, exp_last;  /* the current time, the next and the last step size */
-    /* the controller's proposal after the first step of this advance: 0 before it, -1 once
-     * the advance's last step has handed it on as the next advance's first step */
+    /* the controller's proposal after the first step of this advance (0 before it), which
+     * its last step hands on as the next advance's first step */
     double exp_first_h;
     double exp_y[SMALL_VECTOR_N];  /* the current state */
     double exp_t0, exp_y0[SMALL_VECTOR_N], exp_f0[SMALL_VECTOR_N];  /* the last step's start */
     double exp_f1[SMALL_VECTOR_N];  /* f at its end, for the interpolant: */
     int exp_f1_valid;
     long exp_steps, exp_rhs, exp_jacs;
-    OdeSolverStats before_reinit;  /* CVODE's counters restart at every CVodeReInit */
+    /* the counts of every integrator before the last restart, and ERKStep's and exprb43's
+     * own counters then (CVODE's restart at every CVodeReInit, theirs do not) */
+    OdeSolverStats before_reinit;
+    long erk_steps0, erk_rhs0, exp_steps0, exp_rhs0, exp_jacs0;
 };
 
 static int call_rhs(OdeSolver *s, double t, const double *y, double *ydot)
@@ -265,6 +268,12 @@ int ode_solver_reinit(OdeSolver *s, double t0, const double *x0, double h_first)
     s->g_valid = 0;
     s->pending = 0;
     ode_solver_stats(s, &s->before_reinit);
+    if (ERKStepGetNumSteps(s->erk, &s->erk_steps0) != ARK_SUCCESS
+        || ERKStepGetNumRhsEvals(s->erk, &s->erk_rhs0) != ARK_SUCCESS)
+        s->erk_steps0 = s->erk_rhs0 = 0;
+    s->exp_steps0 = s->exp_steps;
+    s->exp_rhs0 = s->exp_rhs;
+    s->exp_jacs0 = s->exp_jacs;
     s->reinits++;
     s->exp = s->held && s->method == ODE_ERK;
     if (s->exp) {  /* a one-step method: the state and the first step to try are all it keeps */
@@ -424,7 +433,8 @@ OUT_OF_LINE static int exp_step(OdeSolver *s, double t_out)
     if (exp_rhs(t, y, f0, s) != 0 || !all_finite(f0))
         return CV_RHSFUNC_FAIL;
     /* forward differences, every step: the held input moves the Jacobian (central ones took
-     * as many steps for 10 more evaluations) */
+     * as many steps for 10 more evaluations). A failed evaluation here ends the advance,
+     * recoverable or not: the differences do not depend on the step size. */
     const unsigned known = s->constant_columns ? s->constant_columns(s->user, &J[0][0]) : 0u;
     for (int j = 0; j < SMALL_VECTOR_N; j++) {
         if (known >> j & 1u)  /* (the caller's: no evaluation) */
@@ -443,8 +453,11 @@ OUT_OF_LINE static int exp_step(OdeSolver *s, double t_out)
     double ft[SMALL_VECTOR_N] = {0};
     if (!(s->autonomous && s->autonomous(s->user))) {
         double f_later[SMALL_VECTOR_N];
-        const double dt = 1.5e-8 * fmax(fabs(t), remaining);
-        if (exp_rhs(t + dt, y, f_later, s) != 0)
+        /* (inside the step: intermediate inputs end at t_out, a hold is extrapolated past
+         * it; the increment as represented at t) */
+        const double t_later = t + fmin(1.5e-8 * fmax(fabs(t), remaining), 0.5 * remaining);
+        const double dt = t_later - t;
+        if (!(dt > 0.0) || exp_rhs(t_later, y, f_later, s) != 0)
             return CV_RHSFUNC_FAIL;
         for (int i = 0; i < SMALL_VECTOR_N; i++)
             ft[i] = (f_later[i] - f0[i]) / dt;
@@ -469,8 +482,7 @@ OUT_OF_LINE static int exp_step(OdeSolver *s, double t_out)
             memcpy(small_vector_data(s->y), y_new, sizeof y_new);
             s->exp_t = last ? t_out : t + hh;
             s->exp_last = hh;
-            /* a step the stop time shortened keeps the proposal it did not use up */
-            s->exp_h = last && fac >= 1.0 ? fmax(h, hh * fac) : hh * fac;
+            s->exp_h = hh * fac;
             /* Held inputs jump at every communication point, and the transient they excite
              * sets the first step after each; the later steps, in its decay, take far
              * smaller errors, and the proposal at the end, grown by them, fails at the next
@@ -480,10 +492,8 @@ OUT_OF_LINE static int exp_step(OdeSolver *s, double t_out)
              * the time and the next step size, which the FMU state keeps.) */
             if (s->exp_first_h == 0.0)
                 s->exp_first_h = hh * fac;
-            if (last && s->exp_first_h > 0.0) {
+            if (last)
                 s->exp_h = s->exp_first_h;
-                s->exp_first_h = -1.0;
-            }
             s->exp_steps++;
             return last ? CV_TSTOP_RETURN : CV_SUCCESS;
         }
@@ -719,22 +729,18 @@ void ode_solver_stats(const OdeSolver *s, OdeSolverStats *stats)
 {
     long steps = 0, rhs = 0, jac = 0;
     *stats = s->before_reinit;
-    if (s->exp) {  /* its own counters, since creation */
-        stats->steps = s->exp_steps;
-        stats->rhs_evals = s->exp_rhs;
-        stats->jac_evals = s->exp_jacs;
-        stats->reinits = s->reinits;
+    stats->reinits = s->reinits;
+    if (s->exp) {  /* the last restart's share of its counters */
+        stats->steps += s->exp_steps - s->exp_steps0;
+        stats->rhs_evals += s->exp_rhs - s->exp_rhs0;
+        stats->jac_evals += s->exp_jacs - s->exp_jacs0;
         return;
     }
-    if (s->method == ODE_ERK) {
-        /* ERKStepReset keeps ERKStep's counters: only the last reset's share is new */
-        long erk_steps = 0, erk_rhs = 0;
-        if (ERKStepGetNumSteps(s->erk, &erk_steps) == ARK_SUCCESS) steps = erk_steps;
-        if (ERKStepGetNumRhsEvals(s->erk, &erk_rhs) == ARK_SUCCESS) rhs = erk_rhs;
-        stats->steps = steps;
-        stats->rhs_evals = rhs;
-        stats->jac_evals = 0;
-        stats->reinits = s->reinits;
+    if (s->method == ODE_ERK) {  /* (ERKStepReset keeps ERKStep's counters) */
+        if (ERKStepGetNumSteps(s->erk, &steps) == ARK_SUCCESS)
+            stats->steps += steps - s->erk_steps0;
+        if (ERKStepGetNumRhsEvals(s->erk, &rhs) == ARK_SUCCESS)
+            stats->rhs_evals += rhs - s->erk_rhs0;
         return;
     }
     if (CVodeGetNumSteps(s->cvode, &steps) == CV_SUCCESS) stats->steps += steps;

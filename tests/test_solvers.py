@@ -143,6 +143,18 @@ def test_a_master_without_derivatives_gets_the_one_step_method(fmu, log):
     assert abs(alpha_erk[-1] - reference[-1]) <= 1e-9
 
 
+def test_held_inputs_under_a_right_hand_side_that_moves_inside_the_step(fmu, log):
+    """Held inputs where dz/dt moves with t inside each step (the rotor's speed hunting at
+    40 Hz): exprb43 takes f's time derivative (its non-autonomous form), and alpha(2 s) stays
+    within 1e-9 rad of the same inputs at rtol 1e-12 with BDF."""
+    params = dict(H_hunting=0.01, H_hunting_frequency=40.0)
+    alpha_auto, switches = events(fmu, log, held_sine, 2.0, params=params)
+    assert len(switches) == 1 and "exprb43 from t = " in switches[0], switches
+    reference = simulate(fmu, 2.0, 1e-3, params=dict(params, solver=1), inputs=held_sine,
+                         rtol=1e-12, outputs=("alpha",))["alpha"]
+    assert abs(alpha_auto[-1] - reference[-1]) <= 1e-9
+
+
 def test_smooth_inputs_bring_bdf_back(fmu, log):
     """Held samples for 0.5 s, then constant inputs: ERK, then CVODE again two steps later."""
     def inputs(t):

@@ -303,10 +303,7 @@ static int exprb43_phi_balanced(ExprbMatrix A0, ExprbMatrix H[5], double *d)
 {
     ExprbMatrix A;
     const double *a0 = &A0[0][0];
-    double nan_sum = 0.0;  /* 0 x is 0 for finite x, NaN for inf and NaN */
-    for (int e = 0; e < NN; e++)
-        nan_sum += 0.0 * a0[e];
-    if (nan_sum != 0.0)
+    if (!small_all_finite(a0, NN))
         return -1;
     memcpy(A, A0, sizeof A);
     balance(A, d);

@@ -378,12 +378,7 @@ static int locate_root(OdeSolver *s, double t_lo, const double *g_lo, double t_h
  * finite; checked after every internal step, so a loop of constant length. */
 static int all_finite(const double *v)
 {
-    /* finite * 0 is a zero, inf and NaN give NaN: one test for all */
-    double zeros = 0.0;
-    SMALL_UNROLL
-    for (int i = 0; i < SMALL_VECTOR_N; i++)
-        zeros += v[i] * 0.0;
-    return zeros == 0.0;
+    return small_all_finite(v, SMALL_VECTOR_N);
 }
 
 static int current_time(const OdeSolver *s, sunrealtype *tn)
@@ -746,5 +741,4 @@ void ode_solver_stats(const OdeSolver *s, OdeSolverStats *stats)
     if (CVodeGetNumSteps(s->cvode, &steps) == CV_SUCCESS) stats->steps += steps;
     if (CVodeGetNumRhsEvals(s->cvode, &rhs) == CV_SUCCESS) stats->rhs_evals += rhs;
     if (CVodeGetNumJacEvals(s->cvode, &jac) == CV_SUCCESS) stats->jac_evals += jac;
-    stats->reinits = s->reinits;
 }

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "ode_step.h"
+#include "small_vector.h"
 
 #define NZ MODEL_ODE_STATES  /* the length of z */
 
@@ -31,11 +32,8 @@ static int ode_rhs(double t, const double *z, double *zdot, void *user)
     const int flag = model_ode.rhs(user, t, z, zdot);
     if (flag != 0)
         return flag;
-    /* finite * 0 is a zero, inf and NaN give NaN: one test for all (no branch per entry) */
-    double zeros = 0.0;
-    for (int i = 0; i < NZ; i++)
-        zeros += zdot[i] * 0.0;
-    return zeros == 0.0 ? 0 : 1;  /* 1, recoverable: CVODE retries with a smaller step */
+    /* 1, recoverable: CVODE retries with a smaller step */
+    return small_all_finite(zdot, NZ) ? 0 : 1;
 }
 
 static int ode_weights(const double *z, double *ewt, void *user)
@@ -281,9 +279,9 @@ static Status ode_solver_step(Instance *inst, double t_end, double *reached)
         ode_follow_regime(inst, jumpy);
     if (d->restart) {
         /* the automatic choice's ERK is the regime of inputs that jump at every step, which
-         * exprb43 integrates; a fixed choice, and the free gimbals' ERK, keep ERKStep. Its
-         * restarts start with the step its controller proposed (the stop time shortened the
-         * last one); ERKStep's with the last step, as before. */
+         * exprb43 integrates; a fixed choice, and the free gimbals' ERK, keep ERKStep.
+         * exprb43's restarts start with the next step size it reported (its first step's
+         * proposal, ode_solver.c), ERKStep's with the last step, as before. */
         const int held = ode_choice(inst) == ODE_AUTO && d->method == ODE_ERK;
         ode_solver_set_held(solver, held, inst->rtol);
         const int flag = ode_solver_reinit(solver, inst->time - d->t_origin, d->z,

@@ -31,6 +31,17 @@
 #define SMALL_UNROLL
 #endif
 
+/* Whether the n entries of v are all finite: finite * 0 is a zero, inf and NaN give NaN, so
+ * one test for all (no branch per entry; the ODE layer checks every f and every step's state). */
+static inline int small_all_finite(const double *v, int n)
+{
+    double zeros = 0.0;
+    SMALL_UNROLL
+    for (int i = 0; i < n; i++)
+        zeros += v[i] * 0.0;
+    return zeros == 0.0;
+}
+
 /* A new vector of SMALL_VECTOR_N elements, all 0; NULL on allocation failure. Destroy it with
  * N_VDestroy. */
 N_Vector small_vector_new(SUNContext ctx);

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "piga_glue.h"
+#include "servo.h"
 
 /* |beta| beyond which the servo has lost the gimbal (about 29 deg; a real instrument's stops
  * are far closer to the null). */
@@ -33,19 +34,20 @@ static int piga_ode_autonomous(Instance *inst)
     return inst->model.params.H_hunting == 0.0 && base_rate_hold_is_steady(&inst->model.motion);
 }
 
-/* The compensator's states enter dz/dt only through the motor torque in dp_alpha/dt, affine
- * (servo_torque, subtracted from Q_alpha), and through the filter's own rate
- * (servo_state_derivatives): their two columns, exactly */
+/* The compensator's states enter dz/dt only through the motor torque, subtracted from
+ * Q_alpha in dp_alpha/dt, and through the filter's own rate, both affine in them
+ * (servo_state_gradients): their two columns, exactly */
 static unsigned piga_ode_constant_columns(Instance *inst, double *jac)
 {
     const PigaParameters *p = &inst->model.params;
     for (int i = 0; i < PIGA_NX; i++)
         jac[i * PIGA_NX + X_SERVO_INT] = jac[i * PIGA_NX + X_SERVO_FILT] = 0.0;
     if (p->servo_on) {
-        const double scale = 1.0 + p->torque_motor_scale_error;
-        jac[Z_P_ALPHA * PIGA_NX + X_SERVO_INT] = -scale * p->servo_ki;
-        jac[Z_P_ALPHA * PIGA_NX + X_SERVO_FILT] = scale * p->servo_kd / p->servo_tau;
-        jac[X_SERVO_FILT * PIGA_NX + X_SERVO_FILT] = -1.0 / p->servo_tau;
+        double torque_by_int, torque_by_filt, filter_by_filt;
+        servo_state_gradients(p, &torque_by_int, &torque_by_filt, &filter_by_filt);
+        jac[Z_P_ALPHA * PIGA_NX + X_SERVO_INT] = -torque_by_int;
+        jac[Z_P_ALPHA * PIGA_NX + X_SERVO_FILT] = -torque_by_filt;
+        jac[X_SERVO_FILT * PIGA_NX + X_SERVO_FILT] = filter_by_filt;
     }
     return 1u << X_SERVO_INT | 1u << X_SERVO_FILT;
 }

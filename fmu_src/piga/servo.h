@@ -48,6 +48,19 @@ static inline void servo_state_derivatives(const PigaParameters *p, const double
     xdot[X_SERVO_FILT] = servo_filtered_rate(p, x, pickoff);
 }
 
+/* With the servo on, servo_torque and servo_state_derivatives are affine in the
+ * compensator's states: M_D's partial derivatives by X_SERVO_INT and X_SERVO_FILT, and the
+ * filter rate's by X_SERVO_FILT (X_SERVO_INT's rate, the pickoff, depends on neither), for
+ * the Jacobian's constant columns. */
+static inline void servo_state_gradients(const PigaParameters *p, double *torque_by_int,
+                                         double *torque_by_filt, double *filter_by_filt)
+{
+    const double scale = 1.0 + p->torque_motor_scale_error;
+    *torque_by_int = scale * p->servo_ki;
+    *torque_by_filt = -scale * p->servo_kd / p->servo_tau;
+    *filter_by_filt = -1.0 / p->servo_tau;
+}
+
 /* 1 if the loop linearised about beta = 0 without base motion is asymptotically stable
  * (Routh-Hurwitz on its characteristic polynomial), else 0. */
 int servo_linear_loop_stable(const PigaParameters *p);

@@ -173,23 +173,21 @@ def fit_blocks(names, blocks, noise=None):
     few columns each). The covariance is (X~^T X~)^-1 s^2 with s^2 from the residuals: the
     samples' noise is taken white, as the encoder's quantisation is. `noise`: each block's
     noise rms, its weight 1/noise^2 (default: all equal); s^2 is then relative to it."""
+    noise = np.ones(len(blocks)) if noise is None else np.asarray(noise, float)
     xs, ys = [], []
-    for j, (y, X, L) in enumerate(blocks):
+    for (y, X, L), n in zip(blocks, noise):
         Q, _ = np.linalg.qr(L)
-        w = 1.0 if noise is None else 1.0 / noise[j]
-        xs.append((X - Q @ (Q.T @ X)) * w)
-        ys.append((y - Q @ (Q.T @ y)) * w)
+        xs.append((X - Q @ (Q.T @ X)) / n)
+        ys.append((y - Q @ (Q.T @ y)) / n)
     A, y = np.vstack(xs), np.concatenate(ys)
     Q, R, scale = scaled_qr(A)
     b = np.linalg.solve(R, Q.T @ y) / scale
     dof = len(y) - A.shape[1] - sum(L.shape[1] for _, _, L in blocks)
     residuals, start = [], 0
-    for j, x in enumerate(xs):
-        residuals.append((y[start:start + len(x)] - x @ b)
-                         * (1.0 if noise is None else noise[j]))
+    for x, n in zip(xs, noise):
+        residuals.append((y[start:start + len(x)] - x @ b) * n)
         start += len(x)
-    s2 = float(sum(r @ r / (1.0 if noise is None else noise[j] ** 2)
-                   for j, r in enumerate(residuals))) / max(1, dof)
+    s2 = float(sum(r @ r / n ** 2 for r, n in zip(residuals, noise))) / max(1, dof)
     Rinv = np.linalg.inv(R)
     cov = (Rinv @ Rinv.T) / np.outer(scale, scale) * s2
     rms = float(np.sqrt(sum(r @ r for r in residuals) / len(y)))

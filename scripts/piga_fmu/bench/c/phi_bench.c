@@ -128,6 +128,10 @@ int main(int argc, char **argv)
     }
     size_t cap = 1024, count = 0;
     ExprbMatrix *mats = malloc(cap * sizeof *mats);
+    if (!mats) {
+        fprintf(stderr, "phi_bench: out of memory\n");
+        return 1;
+    }
     char line[1 << 14];
     while (fgets(line, sizeof line, fp)) {
         char *p = line, *end;
@@ -140,11 +144,21 @@ int main(int argc, char **argv)
         }
         if (k < N * N)
             continue;
-        if (count == cap)
-            mats = realloc(mats, (cap *= 2) * sizeof *mats);
+        if (count == cap) {
+            ExprbMatrix *more = realloc(mats, (cap *= 2) * sizeof *mats);
+            if (!more) {
+                fprintf(stderr, "phi_bench: out of memory\n");
+                return 1;
+            }
+            mats = more;
+        }
         memcpy(mats[count++], v, sizeof v);
     }
     fclose(fp);
+    if (count == 0) {
+        fprintf(stderr, "phi_bench: no matrix of %d numbers in %s\n", N * N, argv[1]);
+        return 2;
+    }
     if (repeat > 0) {
         double sink = 0.0;
         for (long r = 0; r < repeat; r++)
@@ -160,7 +174,10 @@ int main(int argc, char **argv)
     static const char *names[6] = {"phi1", "phi2", "phi3", "phi4", "phi1_half", "phi2_half"};
     double *errs[6];
     for (int f = 0; f < 6; f++)
-        errs[f] = malloc(count * sizeof(double));
+        if (!(errs[f] = malloc(count * sizeof(double)))) {
+            fprintf(stderr, "phi_bench: out of memory\n");
+            return 1;
+        }
     for (size_t m = 0; m < count; m++) {
         ExprbMatrix A, P[5], Ph[5];
         QMat RP[5], RPh[3];

@@ -177,8 +177,9 @@ def fit_blocks(names, blocks, noise=None):
     xs, ys = [], []
     for (y, X, L), n in zip(blocks, noise):
         Q, _ = np.linalg.qr(L)
-        xs.append((X - Q @ (Q.T @ X)) / n)
-        ys.append((y - Q @ (Q.T @ y)) / n)
+        w = 1.0 / n
+        xs.append((X - Q @ (Q.T @ X)) * w)
+        ys.append((y - Q @ (Q.T @ y)) * w)
     A, y = np.vstack(xs), np.concatenate(ys)
     Q, R, scale = scaled_qr(A)
     b = np.linalg.solve(R, Q.T @ y) / scale
